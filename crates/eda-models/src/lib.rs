@@ -1,0 +1,34 @@
+//! # eda-models
+//!
+//! The generative models of the EDA toolkit: the VP noise schedule (M2), the Bottleneck
+//! Diffusion Model whose scalar energy's action-gradient is the score (M3, M4), the plain
+//! noise-prediction network of the diffusion-BC baseline, the DPM-Solver sampler they share,
+//! Gaussian and mixture behavior-cloning policies, and versioned checkpoints.
+//!
+//! It does not own datasets (eda-data), critics (eda-critic) or alignment (eda-align).
+//! Model code is backend-free: tensors carry their device, chosen at run time with
+//! [`device_from_name`].
+
+mod activation;
+mod bdm;
+mod dense;
+mod dropout;
+mod eps_net;
+mod error;
+mod inputs;
+mod layer_norm;
+mod net_config;
+mod noise_predictor;
+mod noising;
+mod schedule;
+mod time_embedding;
+mod trunk;
+
+pub use bdm::{Bdm, BdmConfig};
+pub use dense::Dense;
+pub use eps_net::{EpsNet, EpsNetConfig};
+pub use error::ModelError;
+pub use net_config::NetConfig;
+pub use noise_predictor::NoisePredictor;
+pub use noising::{standard_normal, NoisedBatch, T_MIN};
+pub use schedule::VpSchedule;
