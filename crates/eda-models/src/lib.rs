@@ -12,6 +12,7 @@
 mod activation;
 mod bdm;
 mod dense;
+mod dpm_solver;
 mod dropout;
 mod eps_net;
 mod error;
@@ -26,6 +27,7 @@ mod trunk;
 
 pub use bdm::{Bdm, BdmConfig};
 pub use dense::Dense;
+pub use dpm_solver::{DpmSolver, DpmSolverConfig, StepSpacing};
 pub use eps_net::{EpsNet, EpsNetConfig};
 pub use error::ModelError;
 pub use net_config::NetConfig;
