@@ -10,26 +10,36 @@
 //! [`device_from_name`].
 
 mod activation;
+mod adam;
 mod bdm;
+pub mod benchmark;
 mod dense;
 mod dpm_solver;
 mod dropout;
 mod eps_net;
 mod error;
+mod gaussian_policy;
+mod gmm;
 mod inputs;
 mod layer_norm;
+mod mlp;
 mod net_config;
 mod noise_predictor;
 mod noising;
+mod policy_input;
 mod schedule;
 mod time_embedding;
 mod trunk;
 
+pub use adam::Adam;
 pub use bdm::{Bdm, BdmConfig};
 pub use dense::Dense;
 pub use dpm_solver::{DpmSolver, DpmSolverConfig, StepSpacing};
 pub use eps_net::{EpsNet, EpsNetConfig};
 pub use error::ModelError;
+pub use gaussian_policy::{GaussianPolicy, GaussianPolicyConfig};
+pub use gmm::{Gmm, GmmConfig, MixtureParams};
+pub use mlp::Mlp;
 pub use net_config::NetConfig;
 pub use noise_predictor::NoisePredictor;
 pub use noising::{standard_normal, NoisedBatch, T_MIN};

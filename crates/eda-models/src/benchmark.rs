@@ -1,0 +1,158 @@
+//! Speed of the model crate's hot paths, as a table: BDM and EpsNet train steps, DPM-Solver
+//! sampling, and the machine's f32 GEMM rate beside them.
+//!
+//! FLOP counts are GEMM multiply-adds only (x2), from the layer sizes: a forward pass, the
+//! explicit VJP (BDM only), and twice that again for autodiff's backward pass. Element-wise work
+//! is not counted, so achieved GFLOP/s understates what the CPU does.
+
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::{standard_normal, Adam, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, NetConfig, NoisedBatch};
+
+/// One measured line of the table.
+#[derive(Debug, Clone)]
+pub struct BenchRow {
+    /// What was measured.
+    pub name: String,
+    /// Median wall time of one call, in milliseconds.
+    pub millis: f64,
+    /// Work per call in GFLOP (GEMMs only).
+    pub gflop: f64,
+    /// An extra throughput figure with its unit (e.g. actions per second), if any.
+    pub throughput: Option<(f64, &'static str)>,
+}
+
+impl BenchRow {
+    /// Achieved GFLOP/s.
+    pub fn gflops(&self) -> f64 {
+        self.gflop / (self.millis / 1e3)
+    }
+}
+
+/// Median time in ms of `f` over `reps` calls after `warmup` calls.
+pub fn time_median(warmup: usize, reps: usize, mut f: impl FnMut()) -> f64 {
+    for _ in 0..warmup {
+        f();
+    }
+    let mut times: Vec<f64> = (0..reps)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+/// Multiply-adds of one forward pass per sample (GEMMs only).
+pub fn forward_macs(net: &NetConfig, out: usize) -> f64 {
+    let (h, t) = (net.hidden, net.time_width());
+    let inner = h * net.expansion;
+    (net.action_dim * net.action_width + net.state_dim * net.state_width + 2 * t * t + h * h + net.blocks * 2 * h * inner + h * out) as f64
+}
+
+/// Multiply-adds of the BDM's explicit action-gradient per sample.
+pub fn vjp_macs(net: &NetConfig) -> f64 {
+    let h = net.hidden;
+    (net.blocks * 2 * h * h * net.expansion + h * net.action_width + net.action_width * net.action_dim) as f64
+}
+
+/// The f32 GEMM rate of this device on an `[m, k] x [k, n]` product, in GFLOP/s.
+pub fn gemm_rate(m: usize, k: usize, n: usize, device: &Device) -> BenchRow {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let a = standard_normal(m, k, &mut rng, device);
+    let b = standard_normal(k, n, &mut rng, device);
+    let millis = time_median(2, 10, || {
+        let _ = a.clone().matmul(b.clone()).into_data();
+    });
+    BenchRow { name: format!("f32 GEMM {m}x{k} @ {k}x{n}"), millis, gflop: 2.0 * (m * k * n) as f64 / 1e9, throughput: None }
+}
+
+/// One BDM update (M4 through the explicit action-gradient, Adam) at `batch`.
+pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    let ad = device.clone().autodiff();
+    let config = BdmConfig { net: net.clone(), ..Default::default() };
+    let mut model = Some(Bdm::new(config.clone(), 0, &ad).expect("benchmark config is valid"));
+    let mut adam = Adam::new(3e-4);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let millis = time_median(2, 7, || {
+        let m = model.take().unwrap();
+        let actions = standard_normal(batch, net.action_dim, &mut rng, &ad);
+        let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, &ad));
+        let noised = NoisedBatch::draw(actions, states, &config.schedule, &mut rng);
+        let masks = m.dropout_masks(batch, &mut rng, &ad);
+        let loss = m.denoising_loss(&noised, &masks);
+        model = Some(adam.step(m, loss).expect("finite loss").0);
+    });
+    let gflop = 6.0 * (forward_macs(net, 1) + vjp_macs(net)) * batch as f64 / 1e9;
+    BenchRow { name: format!("BDM train step, batch {batch}"), millis, gflop, throughput: None }
+}
+
+/// One EpsNet (diffusion BC) update at `batch`.
+pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    let ad = device.clone().autodiff();
+    let config = EpsNetConfig { net: net.clone(), ..Default::default() };
+    let mut model = Some(EpsNet::new(config.clone(), 0, &ad).expect("benchmark config is valid"));
+    let mut adam = Adam::new(3e-4);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let millis = time_median(2, 7, || {
+        let m = model.take().unwrap();
+        let actions = standard_normal(batch, net.action_dim, &mut rng, &ad);
+        let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, &ad));
+        let noised = NoisedBatch::draw(actions, states, &config.schedule, &mut rng);
+        let masks = m.dropout_masks(batch, &mut rng, &ad);
+        let loss = m.denoising_loss(&noised, &masks);
+        model = Some(adam.step(m, loss).expect("finite loss").0);
+    });
+    let gflop = 6.0 * forward_macs(net, net.action_dim) * batch as f64 / 1e9;
+    BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
+}
+
+/// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM.
+pub fn bdm_sampling(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
+    let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, device).expect("valid").valid();
+    let dpm = DpmSolver::new(solver.clone(), Default::default()).expect("valid solver");
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let s: Option<Tensor<2>> = (net.state_dim > 0).then(|| standard_normal(states, net.state_dim, &mut rng, device));
+    let millis = time_median(1, 3, || {
+        let _ = dpm.sample(&model, s.clone(), states, per_state, &mut rng, device).expect("shapes").into_data();
+    });
+    let n = (states * per_state) as f64;
+    let gflop = 2.0 * (forward_macs(net, 1) + vjp_macs(net)) * n * solver.steps as f64 / 1e9;
+    BenchRow {
+        name: format!("BDM sampling {states} states x {per_state} actions, {} NFE", solver.steps),
+        millis,
+        gflop,
+        throughput: Some((n / (millis / 1e3), "actions/s")),
+    }
+}
+
+/// The crate's table at the reference locomotion sizes (|S| = 17, |A| = 6).
+pub fn reference_table(device: &Device) -> Vec<BenchRow> {
+    let net = NetConfig::default();
+    vec![
+        gemm_rate(2048, 256, 1024, device),
+        gemm_rate(256, 256, 1024, device),
+        bdm_train_step(&net, 256, device),
+        bdm_train_step(&net, 2048, device),
+        eps_net_train_step(&net, 256, device),
+        eps_net_train_step(&net, 2048, device),
+        bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),
+    ]
+}
+
+/// Formats rows as a Markdown table.
+pub fn markdown(rows: &[BenchRow]) -> String {
+    let mut out = String::from("| what | ms | GFLOP | GFLOP/s | throughput |\n|---|---:|---:|---:|---:|\n");
+    for r in rows {
+        let throughput = r.throughput.map(|(v, unit)| format!("{v:.0} {unit}")).unwrap_or_default();
+        out += &format!("| {} | {:.2} | {:.3} | {:.1} | {} |\n", r.name, r.millis, r.gflop, r.gflops(), throughput);
+    }
+    out
+}
