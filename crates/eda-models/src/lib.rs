@@ -13,6 +13,7 @@ mod activation;
 mod adam;
 mod bdm;
 pub mod benchmark;
+pub mod checkpoint;
 mod dense;
 mod dpm_solver;
 mod dropout;
