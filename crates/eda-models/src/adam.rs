@@ -18,6 +18,11 @@ impl Adam {
         Self { optimizer: AdamConfig::new().with_epsilon(1e-8).init(), learning_rate }
     }
 
+    /// Changes the learning rate for the following steps (a schedule is the caller's loop).
+    pub fn set_learning_rate(&mut self, learning_rate: f64) {
+        self.learning_rate = learning_rate;
+    }
+
     /// One update of `model` against `loss`. A NaN or infinite loss is an error and applies
     /// nothing, so the last good weights (and checkpoint) stay intact.
     pub fn step<M: Module>(&mut self, model: M, loss: Tensor<1>) -> Result<(M, f64), ModelError> {

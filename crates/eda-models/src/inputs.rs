@@ -31,8 +31,8 @@ impl InputBranches {
     /// state-free model) and times `[B, 1]`.
     ///
     /// # Panics
-    /// If `states` is missing for a model with a state branch; callers check inputs first
-    /// (see [`crate::check_inputs`]).
+    /// If `states` is missing for a model with a state branch. The public entry points that
+    /// take user data ([`crate::DpmSolver::sample`]) check this first and return an error.
     pub fn forward(&self, actions: Tensor<2>, states: Option<Tensor<2>>, t: Tensor<2>) -> Tensor<2> {
         let mut parts = vec![self.action.forward(actions)];
         if let Some(state) = &self.state {
