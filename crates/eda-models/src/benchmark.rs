@@ -74,21 +74,35 @@ pub fn gemm_rate(m: usize, k: usize, n: usize, device: &Device) -> BenchRow {
     BenchRow { name: format!("f32 GEMM {m}x{k} @ {k}x{n}"), millis, gflop: 2.0 * (m * k * n) as f64 / 1e9, throughput: None }
 }
 
+/// Median ms of one Adam update of `model` on fresh noised batches, `loss` giving the
+/// denoising loss of a batch (with the model's own dropout masks).
+fn time_train_step<M: Module>(
+    model: M,
+    net: &NetConfig,
+    batch: usize,
+    device: &Device,
+    loss: impl Fn(&M, &NoisedBatch, &mut ChaCha8Rng) -> Tensor<1>,
+) -> f64 {
+    let schedule = Default::default();
+    let mut model = Some(model);
+    let mut adam = Adam::new(3e-4);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    time_median(2, 7, || {
+        let m = model.take().unwrap();
+        let actions = standard_normal(batch, net.action_dim, &mut rng, device);
+        let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, device));
+        let noised = NoisedBatch::draw(actions, states, &schedule, &mut rng);
+        let value = loss(&m, &noised, &mut rng);
+        model = Some(adam.step(m, value).expect("finite loss").0);
+    })
+}
+
 /// One BDM update (M4 through the explicit action-gradient, Adam) at `batch`.
 pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
     let ad = device.clone().autodiff();
-    let config = BdmConfig { net: net.clone(), ..Default::default() };
-    let mut model = Some(Bdm::new(config.clone(), 0, &ad).expect("benchmark config is valid"));
-    let mut adam = Adam::new(3e-4);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let millis = time_median(2, 7, || {
-        let m = model.take().unwrap();
-        let actions = standard_normal(batch, net.action_dim, &mut rng, &ad);
-        let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, &ad));
-        let noised = NoisedBatch::draw(actions, states, &config.schedule, &mut rng);
-        let masks = m.dropout_masks(batch, &mut rng, &ad);
-        let loss = m.denoising_loss(&noised, &masks);
-        model = Some(adam.step(m, loss).expect("finite loss").0);
+    let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
+    let millis = time_train_step(model, net, batch, &ad, |m, noised, rng| {
+        m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
     });
     let gflop = 6.0 * (forward_macs(net, 1) + vjp_macs(net)) * batch as f64 / 1e9;
     BenchRow { name: format!("BDM train step, batch {batch}"), millis, gflop, throughput: None }
@@ -97,18 +111,9 @@ pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRo
 /// One EpsNet (diffusion BC) update at `batch`.
 pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
     let ad = device.clone().autodiff();
-    let config = EpsNetConfig { net: net.clone(), ..Default::default() };
-    let mut model = Some(EpsNet::new(config.clone(), 0, &ad).expect("benchmark config is valid"));
-    let mut adam = Adam::new(3e-4);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let millis = time_median(2, 7, || {
-        let m = model.take().unwrap();
-        let actions = standard_normal(batch, net.action_dim, &mut rng, &ad);
-        let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, &ad));
-        let noised = NoisedBatch::draw(actions, states, &config.schedule, &mut rng);
-        let masks = m.dropout_masks(batch, &mut rng, &ad);
-        let loss = m.denoising_loss(&noised, &masks);
-        model = Some(adam.step(m, loss).expect("finite loss").0);
+    let model = EpsNet::new(EpsNetConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
+    let millis = time_train_step(model, net, batch, &ad, |m, noised, rng| {
+        m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
     });
     let gflop = 6.0 * forward_macs(net, net.action_dim) * batch as f64 / 1e9;
     BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
