@@ -10,6 +10,7 @@ use burn::tensor::{Device, Tensor};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::action_box::clip_to_box;
 use crate::noise_predictor::NoisePredictor;
 use crate::noising::standard_normal;
 use crate::schedule::VpSchedule;
@@ -157,7 +158,7 @@ impl DpmSolver {
         let x = standard_normal(batch * per_state, action_dim, rng, device);
         let x = self.solve(model, x, states);
         Ok(match &self.config.clip {
-            Some((low, high)) => clip_rows(x, low, high),
+            Some((low, high)) => clip_to_box(x, low, high),
             None => x,
         })
     }
@@ -231,12 +232,4 @@ impl DpmSolver {
         let x0_s2 = self.data_prediction(model, x_s2, states, s2);
         self.ddim(x, x0_s.clone(), s, t) + (x0_s2 - x0_s) * (sch.alpha(t) * phi_2 / r2)
     }
-}
-
-/// Clips each column of `x` to `[low[j], high[j]]`.
-fn clip_rows(x: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
-    let device = x.device();
-    let shape = x.dims();
-    let bound = |b: &[f32]| Tensor::<1>::from_floats(b, &device).reshape([1, b.len()]).expand(shape);
-    x.max_pair(bound(low)).min_pair(bound(high))
 }

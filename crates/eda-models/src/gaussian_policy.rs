@@ -7,6 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::action_box::clip_to_box;
 use crate::mlp::Mlp;
 use crate::noising::standard_normal;
 use crate::policy_input::{input_width, policy_input};
@@ -107,11 +108,7 @@ impl GaussianPolicy {
         let noise = standard_normal(batch, self.config.action_dim, rng, device);
         let a = mean + noise * self.log_std().exp().unsqueeze::<2>();
         Ok(match &self.config.action_box {
-            Some((low, high)) => {
-                let n = low.len();
-                let row = |v: &[f32]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [1, n]), device).expand([batch, n]);
-                a.max_pair(row(low)).min_pair(row(high))
-            }
+            Some((low, high)) => clip_to_box(a, low, high),
             None => a,
         })
     }

@@ -9,6 +9,7 @@
 //! Model code is backend-free: tensors carry their device, chosen at run time with
 //! [`device_from_name`].
 
+mod action_box;
 mod activation;
 mod adam;
 mod bdm;
