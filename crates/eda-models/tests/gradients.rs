@@ -25,7 +25,7 @@ fn tensor(values: &[f64], rows: usize, cols: usize, device: &Device) -> Tensor<2
 }
 
 fn values<const D: usize>(t: Tensor<D>) -> Vec<f64> {
-    t.into_data().convert::<f64>().to_vec::<f64>().unwrap()
+    t.into_data().convert::<f64>().try_to_vec::<f64>().unwrap()
 }
 
 fn small_net(state_dim: usize, layer_norm: bool) -> NetConfig {

@@ -85,26 +85,32 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
+/// Trains `model` for `STEPS` Adam steps on fresh mixture batches, learning rate decayed linearly
+/// to zero (the last weights are far less noisy than at a constant rate); returns the model and
+/// the mean loss of the first and last 100 steps.
+fn train<M: Module>(mut model: M, device: &Device, loss: impl Fn(&M, &NoisedBatch) -> Tensor<1>) -> (M, f64, f64) {
+    let schedule = VpSchedule::default();
+    let mut adam = Adam::new(LEARNING_RATE);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut losses = Vec::new();
+    for (step, data) in batches(2).enumerate() {
+        adam.set_learning_rate(LEARNING_RATE * (1.0 - step as f64 / STEPS as f64));
+        let actions = Tensor::from_data(TensorData::new(data, [BATCH, 2]), device);
+        let batch = NoisedBatch::draw(actions, None, &schedule, &mut rng);
+        let value = loss(&model, &batch);
+        let (next, value) = adam.step(model, value).unwrap();
+        model = next;
+        losses.push(value);
+    }
+    (model, mean(&losses[..100]), mean(&losses[STEPS - 100..]))
+}
+
 #[test]
 fn bdm_learns_the_mixture_and_its_energy_is_a_log_density() {
     let device = Device::flex().autodiff();
     let config = BdmConfig { net: toy_net(), schedule: VpSchedule::default() };
-    let mut model = Bdm::new(config.clone(), 0, &device).unwrap();
-    let mut adam = Adam::new(LEARNING_RATE);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut losses = Vec::new();
     let start = std::time::Instant::now();
-    for (step, data) in batches(2).enumerate() {
-        // Linear decay to zero: the last weights are far less noisy than at a constant rate.
-        adam.set_learning_rate(LEARNING_RATE * (1.0 - step as f64 / STEPS as f64));
-        let actions = Tensor::from_data(TensorData::new(data, [BATCH, 2]), &device);
-        let batch = NoisedBatch::draw(actions, None, &config.schedule, &mut rng);
-        let loss = model.denoising_loss(&batch, &[]);
-        let (next, value) = adam.step(model, loss).unwrap();
-        model = next;
-        losses.push(value);
-    }
-    let (first, last) = (mean(&losses[..100]), mean(&losses[STEPS - 100..]));
+    let (model, first, last) = train(Bdm::new(config.clone(), 0, &device).unwrap(), &device, |m, b| m.denoising_loss(b, &[]));
     println!("BDM: {STEPS} steps at batch {BATCH} in {:.1?}; loss {first:.4} -> {last:.4}", start.elapsed());
     assert!(last < 0.8 * first);
 
@@ -151,20 +157,7 @@ fn bdm_learns_the_mixture_and_its_energy_is_a_log_density() {
 fn eps_net_learns_the_mixture() {
     let device = Device::flex().autodiff();
     let config = EpsNetConfig { net: toy_net(), schedule: VpSchedule::default() };
-    let mut model = EpsNet::new(config.clone(), 0, &device).unwrap();
-    let mut adam = Adam::new(LEARNING_RATE);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut losses = Vec::new();
-    for (step, data) in batches(2).enumerate() {
-        // Linear decay to zero: the last weights are far less noisy than at a constant rate.
-        adam.set_learning_rate(LEARNING_RATE * (1.0 - step as f64 / STEPS as f64));
-        let actions = Tensor::from_data(TensorData::new(data, [BATCH, 2]), &device);
-        let batch = NoisedBatch::draw(actions, None, &config.schedule, &mut rng);
-        let (next, value) = adam.step(model.clone(), model.denoising_loss(&batch, &[])).unwrap();
-        model = next;
-        losses.push(value);
-    }
-    let (first, last) = (mean(&losses[..100]), mean(&losses[STEPS - 100..]));
+    let (model, first, last) = train(EpsNet::new(config.clone(), 0, &device).unwrap(), &device, |m, b| m.denoising_loss(b, &[]));
     let plain = Device::flex();
     let samples = sample(&model.valid(), 20_000, 3, &plain);
     let mut rng = ChaCha8Rng::seed_from_u64(4);
