@@ -1,0 +1,14 @@
+//! The errors of eda-data.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when making, loading or measuring data.
+#[derive(Debug, Error)]
+pub enum DataError {
+    /// A toy task name that is not one of the six.
+    #[error("unknown toy task `{name}` (known: {known})")]
+    UnknownTask { name: String, known: String },
+    /// An impossible argument or value.
+    #[error("{what}")]
+    Invalid { what: String },
+}

@@ -1,0 +1,20 @@
+//! # eda-data
+//!
+//! The data of the EDA toolkit: the six 2D bandit tasks of TOY.md (generators with energies,
+//! a nearest-neighbour energy for arbitrary points, the reweighted alignment target) and the
+//! metrics compared across implementations (the fixed 901-bin histogram, its TV and noise
+//! floor, mean energies).
+//!
+//! It does not own models, critics or training loops; it has no deep-learning dependency.
+
+mod error;
+mod grid_histogram;
+mod nearest_energy;
+mod toy_reference;
+mod toy_task;
+
+pub use error::DataError;
+pub use grid_histogram::{grid_bin, GridHistogram, GRID_BINS, GRID_HALF_WIDTH, HISTOGRAM_BINS};
+pub use nearest_energy::NearestEnergy;
+pub use toy_reference::{Reweighting, ToyReference, EVALUATION_SIZE, REFERENCE_SIZE};
+pub use toy_task::{eight_gaussians_center, ToySamples, ToyTask};
