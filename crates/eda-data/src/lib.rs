@@ -3,16 +3,18 @@
 //! The data of the EDA toolkit: the six 2D bandit tasks of TOY.md (generators with energies,
 //! a nearest-neighbour energy for arbitrary points, the reweighted alignment target) and the
 //! metrics compared across implementations (the fixed 901-bin histogram, its TV and noise
-//! floor, mean energies).
+//! floor, mean energies), and the epoch sampler that training loops draw minibatches from.
 //!
 //! It does not own models, critics or training loops; it has no deep-learning dependency.
 
+mod epoch_sampler;
 mod error;
 mod grid_histogram;
 mod nearest_energy;
 mod toy_reference;
 mod toy_task;
 
+pub use epoch_sampler::{gather_rows, EpochSampler};
 pub use error::DataError;
 pub use grid_histogram::{grid_bin, GridHistogram, GRID_BINS, GRID_HALF_WIDTH, HISTOGRAM_BINS};
 pub use nearest_energy::NearestEnergy;

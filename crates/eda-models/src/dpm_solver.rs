@@ -58,7 +58,7 @@ pub struct DpmSolver {
 impl DpmSolver {
     /// Checks the config and builds the solver.
     pub fn new(config: DpmSolverConfig, schedule: VpSchedule) -> Result<Self, ModelError> {
-        let bad = |field: &str, why: String| Err(ModelError::Config { field: format!("sampler.{field}"), why });
+        let bad = |field: &str, why: String| Err(ModelError::Config { field: field.into(), why });
         if !(1..=3).contains(&config.order) {
             return bad("order", format!("{} is not 1, 2 or 3", config.order));
         }

@@ -1,0 +1,216 @@
+//! The aligner: fine-tunes a copy `pi` of the behavior BDM against the frozen original `mu` on
+//! an alignment set (METHOD.md, "EDA value alignment").
+//!
+//! Each step takes B states with their K candidates, draws one diffusion time per state (shared
+//! by its candidates) and independent noise per candidate, evaluates both energies on the noised
+//! candidates and minimises the configured loss on `l_k = beta (f_pi - f_mu)`. Dropout is off
+//! in both models (`energy` takes no masks).
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_data::{gather_rows, EpochSampler};
+use eda_models::{standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, T_MIN};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::alignment_loss::{implicit_logits, LossKind};
+use crate::alignment_set::AlignmentSet;
+use crate::AlignError;
+
+/// Loss, temperatures, optimiser and budget of an alignment run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AlignConfig {
+    /// Which loss (M7 by default).
+    pub loss: LossKind,
+    /// The label scale `alpha` in `softmax(alpha q)` (3 for locomotion, 1 for the toys).
+    pub alpha: f64,
+    /// The KL strength `beta` in the logits.
+    pub beta: f64,
+    /// IPO's `tau` (only used by `loss: ipo`).
+    pub ipo_tau: f64,
+    /// Adam's (initial) learning rate.
+    pub learning_rate: f64,
+    /// The learning-rate schedule.
+    pub decay: LearningRateDecay,
+    /// States per step (each with all its K candidates).
+    pub batch_states: usize,
+    /// Adam steps.
+    pub steps: usize,
+}
+
+impl Default for AlignConfig {
+    fn default() -> Self {
+        Self {
+            loss: LossKind::Value,
+            alpha: 3.0,
+            beta: 1.0,
+            ipo_tau: 0.1,
+            learning_rate: 5e-5,
+            decay: LearningRateDecay::Constant,
+            batch_states: 256,
+            steps: 20_000,
+        }
+    }
+}
+
+impl AlignConfig {
+    /// Rejects impossible values, naming the field.
+    pub fn validate(&self) -> Result<(), AlignError> {
+        let fail = |field: &str, why: &str| Err(AlignError::Config { field: field.into(), why: why.into() });
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(self.beta) {
+            return fail("beta", "must be a positive number");
+        }
+        if !self.alpha.is_finite() {
+            return fail("alpha", "must be a finite number");
+        }
+        if !positive(self.ipo_tau) {
+            return fail("ipo_tau", "must be a positive number");
+        }
+        if !positive(self.learning_rate) {
+            return fail("learning_rate", "must be a positive number");
+        }
+        if self.batch_states == 0 {
+            return fail("batch_states", "must be at least 1");
+        }
+        if self.steps == 0 {
+            return fail("steps", "must be at least 1");
+        }
+        Ok(())
+    }
+
+    fn learning_rate_at(&self, step: usize) -> f64 {
+        match self.decay {
+            LearningRateDecay::Constant => self.learning_rate,
+            LearningRateDecay::Linear => self.learning_rate * (1.0 - step as f64 / self.steps as f64),
+        }
+    }
+}
+
+/// B states' candidates, noised: rows grouped by state, K per state.
+#[derive(Debug, Clone)]
+pub struct CandidateBatch {
+    /// The noised candidates with their states and times, `[B K, .]`.
+    pub noised: NoisedBatch,
+    /// The candidates' values `[B, K]`.
+    pub values: Tensor<2>,
+}
+
+impl CandidateBatch {
+    /// The candidates of `rows`, one time per state, independent noise per candidate.
+    pub fn draw(set: &AlignmentSet, rows: &[usize], schedule: &eda_models::VpSchedule, rng: &mut impl Rng, device: &Device) -> Self {
+        let (b, k, a) = (rows.len(), set.k, set.action_dim);
+        let actions = gather_rows(&set.actions, k * a, rows);
+        let actions = Tensor::<2>::from_data(TensorData::new(actions, [b * k, a]), device);
+        let states = (set.state_dim > 0).then(|| {
+            let s = set.state_dim;
+            let repeated: Vec<f32> = rows.iter().flat_map(|&r| std::iter::repeat_n(&set.states[r * s..(r + 1) * s], k).flatten().copied()).collect();
+            Tensor::<2>::from_data(TensorData::new(repeated, [b * k, s]), device)
+        });
+        let times: Vec<f64> = (0..b).flat_map(|_| std::iter::repeat_n(rng.random_range(T_MIN..1.0), k)).collect();
+        let eps = standard_normal(b * k, a, rng, device);
+        let noised = NoisedBatch::with_times(actions, states, &times, eps, schedule);
+        let values = Tensor::<2>::from_data(TensorData::new(gather_rows(&set.values, k, rows), [b, k]), device);
+        Self { noised, values }
+    }
+}
+
+/// The policy being aligned, the frozen behavior model and the optimiser state.
+pub struct Aligner {
+    policy: Bdm,
+    behavior: Bdm,
+    adam: Adam,
+    config: AlignConfig,
+}
+
+impl Aligner {
+    /// `pi` starts as an exact copy of `behavior` (on an autodiff device); `mu` is frozen.
+    pub fn new(behavior: Bdm, config: AlignConfig) -> Result<Self, AlignError> {
+        config.validate()?;
+        let policy = behavior.clone();
+        let behavior = behavior.no_grad();
+        Ok(Self { policy, behavior, adam: Adam::new(config.learning_rate), config })
+    }
+
+    /// The alignment config.
+    pub fn config(&self) -> &AlignConfig {
+        &self.config
+    }
+
+    /// The policy so far.
+    pub fn policy(&self) -> &Bdm {
+        &self.policy
+    }
+
+    /// The frozen behavior model.
+    pub fn behavior(&self) -> &Bdm {
+        &self.behavior
+    }
+
+    /// Gives back the aligned policy.
+    pub fn into_policy(self) -> Bdm {
+        self.policy
+    }
+
+    /// The implicit logits `[B, K]` of a batch.
+    pub fn logits(&self, batch: &CandidateBatch) -> Tensor<2> {
+        let k = batch.values.dims()[1];
+        let b = batch.values.dims()[0];
+        let energy = |model: &Bdm| {
+            let n = &batch.noised;
+            model.energy(n.noised.clone(), n.states.clone(), n.t.clone()).reshape([b, k])
+        };
+        let f_mu = energy(&self.behavior).detach();
+        implicit_logits(energy(&self.policy), f_mu, self.config.beta)
+    }
+
+    /// The configured loss on a batch.
+    pub fn loss(&self, batch: &CandidateBatch) -> Tensor<1> {
+        let c = &self.config;
+        c.loss.loss(self.logits(batch), batch.values.clone(), c.alpha, c.ipo_tau)
+    }
+
+    /// One Adam step of `pi` at step index `step` (for the learning-rate schedule).
+    pub fn step(&mut self, batch: &CandidateBatch, step: usize) -> Result<f64, AlignError> {
+        self.adam.set_learning_rate(self.config.learning_rate_at(step));
+        let loss = self.loss(batch);
+        let policy = self.policy.clone();
+        let (policy, value) = self.adam.step(policy, loss)?;
+        self.policy = policy;
+        Ok(value)
+    }
+}
+
+/// Aligns a copy of `behavior` on `set` for `config.steps` steps (states shuffled per epoch);
+/// calls `on_step(step, loss)` after each. Everything random comes from `seed`.
+pub fn align(
+    behavior: Bdm,
+    set: &AlignmentSet,
+    config: &AlignConfig,
+    seed: u64,
+    device: &Device,
+    mut on_step: impl FnMut(usize, f64),
+) -> Result<Bdm, AlignError> {
+    set.validate()?;
+    let net = &behavior.config().net;
+    if (net.action_dim, net.state_dim) != (set.action_dim, set.state_dim) {
+        return Err(AlignError::Invalid {
+            what: format!(
+                "alignment set has |A| = {}, |S| = {}; the behavior model was built for |A| = {}, |S| = {}",
+                set.action_dim, set.state_dim, net.action_dim, net.state_dim
+            ),
+        });
+    }
+    let schedule = behavior.config().schedule;
+    let mut aligner = Aligner::new(behavior, config.clone())?;
+    let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
+    for step in 0..config.steps {
+        let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, &mut rng, device);
+        let loss = aligner.step(&batch, step)?;
+        on_step(step, loss);
+    }
+    Ok(aligner.into_policy())
+}

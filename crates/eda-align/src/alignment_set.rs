@@ -1,0 +1,102 @@
+//! The alignment set: for each state, K candidate actions and their values (METHOD.md,
+//! "Alignment set"), built once and reused by every alignment run on it.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_data::ToyTask;
+use eda_models::{DpmSolver, NoisePredictor};
+use rand::Rng;
+
+use crate::AlignError;
+
+/// `N` states, each with `K` candidate actions and their labels, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlignmentSet {
+    /// Candidates per state.
+    pub k: usize,
+    /// |A|.
+    pub action_dim: usize,
+    /// |S|; 0 for a bandit.
+    pub state_dim: usize,
+    /// `[N, |S|]` (empty for a bandit).
+    pub states: Vec<f32>,
+    /// `[N, K, |A|]`.
+    pub actions: Vec<f32>,
+    /// `[N, K]`: the critic's Q or the toy energy of each candidate.
+    pub values: Vec<f32>,
+}
+
+impl AlignmentSet {
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.values.len() / self.k
+    }
+
+    /// Whether there are no states.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Checks that every array has the length the dims imply and holds finite numbers.
+    pub fn validate(&self) -> Result<(), AlignError> {
+        let n = self.len();
+        let fail = |why: String| Err(AlignError::Invalid { what: format!("alignment set: {why}") });
+        if self.k < 2 {
+            return fail(format!("K must be at least 2, got {}", self.k));
+        }
+        if n == 0 || self.values.len() != n * self.k {
+            return fail(format!("{} values do not make whole groups of K = {}", self.values.len(), self.k));
+        }
+        if self.actions.len() != n * self.k * self.action_dim {
+            return fail(format!("{} action values, expected {n} x {} x {}", self.actions.len(), self.k, self.action_dim));
+        }
+        if self.states.len() != n * self.state_dim {
+            return fail(format!("{} state values, expected {n} x {}", self.states.len(), self.state_dim));
+        }
+        if self.actions.iter().chain(&self.values).chain(&self.states).any(|v| !v.is_finite()) {
+            return fail("NaN or infinite entries".into());
+        }
+        Ok(())
+    }
+
+    /// The toy alignment set: `groups` groups of K behavior samples from the task's generator,
+    /// labelled by their energies (as the reference code does; no behavior model involved).
+    pub fn from_toy(task: ToyTask, groups: usize, k: usize, rng: &mut impl Rng) -> Result<Self, AlignError> {
+        let samples = task.sample(groups * k, rng);
+        let set = Self { k, action_dim: 2, state_dim: 0, states: vec![], actions: samples.points, values: samples.energies };
+        set.validate()?;
+        Ok(set)
+    }
+
+    /// K candidates per state from a behavior model's sampler, labelled by `label(states,
+    /// actions)` (row-major, K rows per state; returns one value per row), in chunks of
+    /// `chunk` states.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_model(
+        model: &impl NoisePredictor,
+        solver: &DpmSolver,
+        states: &[f32],
+        k: usize,
+        chunk: usize,
+        mut label: impl FnMut(&[f32], &[f32]) -> Vec<f32>,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Result<Self, AlignError> {
+        let (action_dim, state_dim) = (model.action_dim(), model.state_dim());
+        if state_dim == 0 || states.is_empty() || states.len() % state_dim != 0 {
+            return Err(AlignError::Invalid { what: format!("states: {} values are not whole rows of {state_dim}", states.len()) });
+        }
+        let mut set = Self { k, action_dim, state_dim, states: states.to_vec(), actions: vec![], values: vec![] };
+        for rows in states.chunks(chunk.max(1) * state_dim) {
+            let b = rows.len() / state_dim;
+            let tensor = Tensor::<2>::from_data(TensorData::new(rows.to_vec(), [b, state_dim]), device);
+            let actions = solver.sample(model, Some(tensor), b, k, rng, device)?;
+            let actions = actions.into_data().try_into_vec::<f32>().map_err(|e| AlignError::Invalid { what: format!("{e:?}") })?;
+            let repeated: Vec<f32> = rows.chunks(state_dim).flat_map(|s| std::iter::repeat_n(s, k).flatten().copied()).collect();
+            let values = label(&repeated, &actions);
+            set.actions.extend(actions);
+            set.values.extend(values);
+        }
+        set.validate()?;
+        Ok(set)
+    }
+}

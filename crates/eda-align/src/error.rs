@@ -1,0 +1,22 @@
+//! The errors of eda-align.
+
+use eda_data::DataError;
+use eda_models::ModelError;
+use thiserror::Error;
+
+/// Everything that can go wrong while building an alignment set, aligning or evaluating.
+#[derive(Debug, Error)]
+pub enum AlignError {
+    /// An impossible setting or malformed input.
+    #[error("{what}")]
+    Invalid { what: String },
+    /// A config field with an unusable value.
+    #[error("invalid alignment config: field `{field}`: {why}")]
+    Config { field: String, why: String },
+    /// From the models.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// From the data.
+    #[error(transparent)]
+    Data(#[from] DataError),
+}

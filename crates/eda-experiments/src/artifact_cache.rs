@@ -1,0 +1,73 @@
+//! Content-addressed stage artifacts: each stage's output lives under a hash of exactly the
+//! config fields it depends on, so a sweep over beta reuses the behavior model it shares.
+//! Files are written atomically (temporary file + rename), so a present file is a whole file.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+
+/// FNV-1a over the canonical JSON of `fields`, as 16 hex digits.
+pub fn stage_key(stage: &str, fields: &impl Serialize) -> String {
+    let json = serde_json::to_string(fields).expect("stage fields serialise to JSON");
+    let hash = format!("{stage}:{json}")
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3));
+    format!("{hash:016x}")
+}
+
+/// The cache folder of one experiment output folder.
+#[derive(Debug, Clone)]
+pub struct ArtifactCache {
+    root: PathBuf,
+}
+
+impl ArtifactCache {
+    /// The cache under `out/cache`.
+    pub fn new(out: &Path) -> Self {
+        Self { root: out.join("cache") }
+    }
+
+    /// The path of `stage`'s artifact `key` with extension `ext`.
+    pub fn path(&self, stage: &str, key: &str, ext: &str) -> PathBuf {
+        self.root.join(format!("{stage}-{key}.{ext}"))
+    }
+
+    /// Creates the folder.
+    pub fn create(&self) -> Result<(), ExperimentError> {
+        std::fs::create_dir_all(&self.root).map_err(|e| ExperimentError::io(&self.root, e))
+    }
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
+    eda_models::checkpoint::write_atomic(path, bytes).map_err(|e| ExperimentError::io(path, e))
+}
+
+/// Writes `value` as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), ExperimentError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| ExperimentError::io(path, e))?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// Reads JSON written by [`write_json`].
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
+    serde_json::from_str(&text).map_err(|e| ExperimentError::io(path, format!("malformed: {e}")))
+}
+
+/// Writes 2D points as little-endian f32, atomically.
+pub fn write_points(path: &Path, points: &[f32]) -> Result<(), ExperimentError> {
+    let bytes: Vec<u8> = points.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write_atomic(path, &bytes)
+}
+
+/// Reads points written by [`write_points`], checking their number.
+pub fn read_points(path: &Path, expected: usize) -> Result<Vec<f32>, ExperimentError> {
+    let bytes = std::fs::read(path).map_err(|e| ExperimentError::io(path, e))?;
+    if bytes.len() != expected * 2 * 4 {
+        return Err(ExperimentError::io(path, format!("{} bytes, expected {} points", bytes.len(), expected)));
+    }
+    Ok(bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+}

@@ -1,0 +1,171 @@
+//! The experiment file: YAML with includes, typed with `deny_unknown_fields`, and every error
+//! naming the file and the key path.
+//!
+//! ```yaml
+//! include: base.yaml          # optional; this file's keys override the included ones
+//! name: toy-beta              # names the run folder and the results folder
+//! tasks: [8gaussians, moons]  # default: all six
+//! seeds: [0, 1, 2]
+//! toy:                        # eda_align::toy_pipeline::ToyConfig fields (defaults elsewhere)
+//!   align: {beta: 0.3}
+//! sweep:                      # a list for any dotted ToyConfig field; Cartesian product
+//!   align.beta: [0.1, 0.3, 1.0]
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use eda_data::ToyTask;
+use serde::{Deserialize, Serialize};
+use serde_yaml::{Mapping, Value};
+
+use crate::ExperimentError;
+
+/// An experiment as written (after includes are merged).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// The experiment's name: `runs/<name>` holds its cache, `results/<name>` its report.
+    pub name: String,
+    /// The toy tasks to run.
+    #[serde(default = "all_tasks")]
+    pub tasks: Vec<ToyTask>,
+    /// Training seeds.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Overrides of the toy run's defaults (a partial `ToyConfig`).
+    #[serde(default = "empty_mapping")]
+    pub toy: Value,
+    /// Lists of values for dotted `ToyConfig` fields, expanded to their Cartesian product.
+    #[serde(default)]
+    pub sweep: BTreeMap<String, Vec<Value>>,
+    /// What the report draws.
+    #[serde(default)]
+    pub report: ReportConfig,
+}
+
+/// Figures of the report.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportConfig {
+    /// Draw the toy grid (tasks x data, behavior, target and aligned policy per beta).
+    pub toy_grid: bool,
+    /// Draw curves of the metrics over this swept field (e.g. `align.beta`, `k`).
+    pub ablation: Option<String>,
+}
+
+fn all_tasks() -> Vec<ToyTask> {
+    ToyTask::ALL.to_vec()
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![0]
+}
+
+fn empty_mapping() -> Value {
+    Value::Mapping(Mapping::new())
+}
+
+/// A loaded experiment and the file it came from.
+#[derive(Debug, Clone)]
+pub struct LoadedExperiment {
+    /// The file named on the command line.
+    pub path: PathBuf,
+    /// Its typed content.
+    pub config: ExperimentConfig,
+}
+
+/// `error` at `key` of `file`, as the one-line message the CLI prints.
+pub fn config_error(file: &Path, key: impl Into<String>, why: impl Into<String>) -> ExperimentError {
+    ExperimentError::Config { file: file.to_path_buf(), key: key.into(), why: why.into() }
+}
+
+/// Reads a YAML file and merges its `include` chain (paths relative to the including file).
+fn read_merged(path: &Path, depth: usize) -> Result<Value, ExperimentError> {
+    if depth > 8 {
+        return Err(config_error(path, "include", "includes nest deeper than 8 files (a cycle?)"));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
+    let mut value: Value = serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))?;
+    let Value::Mapping(map) = &mut value else {
+        return Err(config_error(path, "-", "the top level must be a mapping of keys"));
+    };
+    let Some(include) = map.remove("include") else {
+        return Ok(value);
+    };
+    let Value::String(include) = include else {
+        return Err(config_error(path, "include", "expected a file path"));
+    };
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(include);
+    if !base_path.is_file() {
+        return Err(config_error(path, "include", format!("cannot read {}: no such file", base_path.display())));
+    }
+    let mut base = read_merged(&base_path, depth + 1)?;
+    merge(&mut base, value);
+    Ok(base)
+}
+
+/// Deep merge: mappings merge key by key, anything else in `over` replaces `base`.
+fn merge(base: &mut Value, over: Value) {
+    match (base, over) {
+        (Value::Mapping(base), Value::Mapping(over)) => {
+            for (key, value) in over {
+                match base.get_mut(&key) {
+                    Some(existing) => merge(existing, value),
+                    None => {
+                        base.insert(key, value);
+                    }
+                }
+            }
+        }
+        (base, over) => *base = over,
+    }
+}
+
+/// Deserialises `value` into `T`, reporting the failing key path under `prefix`.
+pub fn typed<T: serde::de::DeserializeOwned>(file: &Path, prefix: &str, value: Value) -> Result<T, ExperimentError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let key = match (prefix.is_empty(), path.as_str()) {
+            (true, p) => p.to_string(),
+            (false, ".") => prefix.to_string(),
+            (false, p) => format!("{prefix}.{p}"),
+        };
+        config_error(file, key, e.into_inner().to_string())
+    })
+}
+
+impl LoadedExperiment {
+    /// Loads and type-checks `path` (with its includes). Run-level values are checked when the
+    /// sweep is expanded.
+    pub fn load(path: &Path) -> Result<Self, ExperimentError> {
+        let merged = read_merged(path, 0)?;
+        let config: ExperimentConfig = typed(path, "", merged)?;
+        if config.name.is_empty() || config.name.contains(['/', '\\']) || config.name.starts_with('.') {
+            return Err(config_error(path, "name", "must be a plain folder name"));
+        }
+        if config.tasks.is_empty() {
+            return Err(config_error(path, "tasks", "empty list: name at least one task"));
+        }
+        if config.seeds.is_empty() {
+            return Err(config_error(path, "seeds", "empty list: give at least one seed"));
+        }
+        if !matches!(config.toy, Value::Mapping(_)) {
+            return Err(config_error(path, "toy", "expected a mapping of ToyConfig fields"));
+        }
+        for (key, values) in &config.sweep {
+            if values.is_empty() {
+                return Err(config_error(path, format!("sweep.{key}"), "empty list: give at least one value"));
+            }
+            if key == "task" || key == "seed" {
+                return Err(config_error(path, format!("sweep.{key}"), "use the top-level `tasks` / `seeds` lists"));
+            }
+        }
+        if let Some(axis) = &config.report.ablation {
+            if !config.sweep.contains_key(axis) {
+                return Err(config_error(path, "report.ablation", format!("`{axis}` is not a swept field")));
+            }
+        }
+        Ok(Self { path: path.to_path_buf(), config })
+    }
+}

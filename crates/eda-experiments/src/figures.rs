@@ -1,0 +1,277 @@
+//! The report's figures (plotters, PNG and SVG): the toy grid (rows: tasks; columns: data,
+//! behavior model, and target and aligned policy for each beta, like the paper's 2D figure),
+//! ablation curves over a swept field with mean ± std over seeds, and training curves.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use eda_data::{Reweighting, ToyTask};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::artifact_cache::read_points;
+use crate::results_store::{group_by_setting, summary_values};
+use crate::toy_runner::RunRecord;
+use crate::ExperimentError;
+
+/// Where `scripts/setup.sh` makes sure a font is (Debian's fonts-dejavu-core).
+pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+fn ensure_font() -> Result<(), ExperimentError> {
+    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let bytes = std::fs::read(FONT_PATH).map_err(|e| format!("{e} (run scripts/setup.sh, which installs fonts-dejavu-core)"))?;
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "not a usable font".to_string())
+    })
+    .clone()
+    .map_err(|why| ExperimentError::Io { path: FONT_PATH.into(), why })
+}
+
+const VIEW: f64 = 4.5;
+const PIXELS: usize = 72;
+
+/// A density image on `[-4.5, 4.5]^2`, scaled to its maximum.
+struct Density {
+    cells: Vec<f64>,
+}
+
+impl Density {
+    fn new(points: &[f32], weights: Option<&[f64]>) -> Self {
+        let mut cells = vec![0.0; PIXELS * PIXELS];
+        for (i, p) in points.chunks_exact(2).enumerate() {
+            let cell = |v: f32| ((v as f64 + VIEW) / (2.0 * VIEW) * PIXELS as f64).floor();
+            let (x, y) = (cell(p[0]), cell(p[1]));
+            if (0.0..PIXELS as f64).contains(&x) && (0.0..PIXELS as f64).contains(&y) {
+                cells[y as usize * PIXELS + x as usize] += weights.map_or(1.0, |w| w[i]);
+            }
+        }
+        let max = cells.iter().cloned().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        Self { cells: cells.into_iter().map(|c| c / max).collect() }
+    }
+}
+
+fn draw_density<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, density: &Density) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 15))
+        .margin(3)
+        .build_cartesian_2d(-VIEW..VIEW, -VIEW..VIEW)
+        .map_err(|e| e.to_string())?;
+    chart.plotting_area().fill(&RGBColor(250, 250, 250)).map_err(|e| e.to_string())?;
+    let size = 2.0 * VIEW / PIXELS as f64;
+    let cells = density.cells.iter().enumerate().filter(|(_, v)| **v > 0.0).map(|(i, v)| {
+        let (x, y) = ((i % PIXELS) as f64 * size - VIEW, (i / PIXELS) as f64 * size - VIEW);
+        // Square-root intensity so that thin tails stay visible; white to deep blue.
+        let s = v.sqrt();
+        let color = RGBColor((250.0 - 222.0 * s) as u8, (250.0 - 180.0 * s) as u8, (250.0 - 100.0 * s) as u8);
+        Rectangle::new([(x, y), (x + size, y + size)], color.filled())
+    });
+    chart.draw_series(cells).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Panels of the toy grid: per task (row), the column titles and their densities.
+fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, Density)>)>, ExperimentError> {
+    let mut rows: BTreeMap<usize, (ToyTask, Vec<(String, Density)>)> = BTreeMap::new();
+    for ((order, _), group) in group_by_setting(records) {
+        let record = group[0];
+        let c = &record.config;
+        let entry = rows.entry(order).or_insert_with(|| (c.task, Vec::new()));
+        if entry.1.is_empty() {
+            let data = c.task.sample(c.eval_samples, &mut ChaCha8Rng::seed_from_u64(c.seed));
+            entry.1.push(("data".into(), Density::new(&data.points, None)));
+            let behavior = read_points(&record.behavior_samples, c.eval_samples)?;
+            entry.1.push(("behavior model".into(), Density::new(&behavior, None)));
+        }
+        let reference = c.task.sample(c.reference_size, &mut ChaCha8Rng::seed_from_u64(c.seed + 1));
+        let weights = Reweighting { alpha: c.align.alpha, beta: c.align.beta }.weights(&reference.energies);
+        entry.1.push((format!("target β={}", c.align.beta), Density::new(&reference.points, Some(&weights))));
+        let aligned = read_points(&record.aligned_samples, c.eval_samples)?;
+        entry.1.push((format!("aligned β={}", c.align.beta), Density::new(&aligned, None)));
+    }
+    Ok(rows.into_values().collect())
+}
+
+fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[(ToyTask, Vec<(String, Density)>)]) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1);
+    let (labels, body) = root.split_horizontally(110);
+    let label_cells = labels.split_evenly((panels.len(), 1));
+    let cells = body.split_evenly((panels.len(), columns));
+    for (row, (task, row_panels)) in panels.iter().enumerate() {
+        label_cells[row]
+            .draw(&Text::new(task.name(), (8, label_cells[row].dim_in_pixel().1 as i32 / 2), ("sans-serif", 17)))
+            .map_err(|e| e.to_string())?;
+        for (column, (name, density)) in row_panels.iter().enumerate() {
+            draw_density(&cells[row * columns + column], name, density)?;
+        }
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `toy_grid.png` and `toy_grid.svg` into `folder`.
+pub fn write_toy_grid(records: &[RunRecord], title: &str, folder: &Path) -> Result<(), ExperimentError> {
+    ensure_font()?;
+    let panels = toy_grid_panels(records)?;
+    let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1) as u32;
+    let size = (110 + 190 * columns, 40 + 200 * panels.len() as u32);
+    let png = Staged::new(folder.join("toy_grid.png"));
+    png.done(draw_toy_grid(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, &panels))?;
+    let svg = Staged::new(folder.join("toy_grid.svg"));
+    svg.done(draw_toy_grid(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, &panels))
+}
+
+/// A figure drawn to a temporary file in the same folder and renamed into place, so a figure
+/// on disk is always a whole one. The temporary name keeps the extension plotters dispatches on.
+struct Staged {
+    path: std::path::PathBuf,
+    temporary: std::path::PathBuf,
+}
+
+impl Staged {
+    fn new(path: std::path::PathBuf) -> Self {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("figure");
+        let temporary = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
+        Self { path, temporary }
+    }
+
+    fn done(&self, drawn: Result<(), String>) -> Result<(), ExperimentError> {
+        let fail = |why: String| {
+            let _ = std::fs::remove_file(&self.temporary);
+            ExperimentError::Io { path: self.path.clone(), why }
+        };
+        drawn.map_err(fail)?;
+        std::fs::rename(&self.temporary, &self.path).map_err(|e| fail(e.to_string()))
+    }
+}
+
+/// One line of an ablation chart: (x, mean, std) per swept value.
+type Series = Vec<(f64, f64, f64)>;
+
+/// Lines keyed by task and every other swept field, points over `axis`.
+fn ablation_series(records: &[RunRecord], axis: &str, metric: &str) -> BTreeMap<(usize, String), (String, Series)> {
+    let mut points: BTreeMap<(usize, String), (String, BTreeMap<String, (f64, Vec<f64>)>)> = BTreeMap::new();
+    for record in records {
+        let Some(x) = record.swept.get(axis).and_then(|v| v.as_f64()) else { continue };
+        let value = summary_values(record).into_iter().find(|(n, _)| *n == metric).map(|(_, v)| v).unwrap_or(f64::NAN);
+        let order = ToyTask::ALL.iter().position(|t| *t == record.config.task).unwrap_or(usize::MAX);
+        let others: Vec<String> = record
+            .swept
+            .iter()
+            .filter(|(k, _)| k.as_str() != axis)
+            .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), serde_yaml::to_string(v).unwrap_or_default().trim()))
+            .collect();
+        let label = std::iter::once(record.config.task.name().to_string()).chain(others.iter().cloned()).collect::<Vec<_>>().join(" ");
+        let entry = points.entry((order, others.join(","))).or_insert_with(|| (label, BTreeMap::new()));
+        entry.1.entry(format!("{x:020.10}")).or_insert_with(|| (x, Vec::new())).1.push(value);
+    }
+    points
+        .into_iter()
+        .map(|(key, (label, by_x))| {
+            let series = by_x
+                .into_values()
+                .map(|(x, values)| {
+                    let n = values.len() as f64;
+                    let mean = values.iter().sum::<f64>() / n;
+                    let std = if values.len() > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
+                    (x, mean, std)
+                })
+                .collect();
+            (key, (label, series))
+        })
+        .collect()
+}
+
+fn draw_ablation<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, axis: &str, records: &[RunRecord]) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled(&format!("Ablation over {axis} (mean ± std over seeds)"), ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let halves = root.split_evenly((1, 2));
+    for (area, (metric, label)) in halves.iter().zip([("aligned_tv_target", "aligned TV to target"), ("gap_closed", "mean-energy gap closed")]) {
+        let series = ablation_series(records, axis, metric);
+        let xs: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().map(|p| p.0)).collect();
+        let (lo, hi) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        let ys: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
+        let (ylo, yhi) = (ys.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0), ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).max(0.1) * 1.1);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), ylo..yhi)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc(axis).y_desc(label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+        for (i, (name, points)) in series.values().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+            chart
+                .draw_series(points.iter().map(|p| ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, color.filled(), 6)))
+                .map_err(|e| e.to_string())?;
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `ablation_<axis>.png` and `.svg` into `folder`.
+pub fn write_ablation(records: &[RunRecord], axis: &str, folder: &Path) -> Result<(), ExperimentError> {
+    ensure_font()?;
+    let stem = format!("ablation_{}", axis.replace('.', "_"));
+    let png = Staged::new(folder.join(format!("{stem}.png")));
+    png.done(draw_ablation(BitMapBackend::new(&png.temporary, (1200, 500)).into_drawing_area(), axis, records))?;
+    let svg = Staged::new(folder.join(format!("{stem}.svg")));
+    svg.done(draw_ablation(SVGBackend::new(&svg.temporary, (1200, 500)).into_drawing_area(), axis, records))
+}
+
+fn draw_curves<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, records: &[RunRecord]) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled("Training curves (first seed and setting per task)", ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let halves = root.split_evenly((1, 2));
+    let mut firsts: BTreeMap<usize, &RunRecord> = BTreeMap::new();
+    for ((order, _), group) in group_by_setting(records) {
+        firsts.entry(order).or_insert(group[0]);
+    }
+    for (area, (label, pick)) in halves.iter().zip([
+        ("behavior denoising loss (M4)", (|r: &RunRecord| &r.pretrain_curve) as fn(&RunRecord) -> &crate::toy_runner::Curve),
+        ("alignment loss", |r: &RunRecord| &r.align_curve),
+    ]) {
+        let curves: Vec<(ToyTask, &crate::toy_runner::Curve)> = firsts.values().map(|r| (r.config.task, pick(r))).collect();
+        let max_step = curves.iter().flat_map(|(_, c)| c.steps.last().copied()).max().unwrap_or(1) as f64;
+        let values: Vec<f64> = curves.iter().flat_map(|(_, c)| c.values.iter().copied()).collect();
+        let (lo, hi) = (values.iter().cloned().fold(f64::INFINITY, f64::min), values.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        let pad = ((hi - lo) * 0.05).max(1e-3);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..max_step, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("step").y_desc(label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+        for (i, (task, curve)) in curves.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            chart
+                .draw_series(LineSeries::new(curve.steps.iter().zip(&curve.values).map(|(s, v)| (*s as f64, *v)), color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(task.name())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `training_curves.png` and `.svg` into `folder`.
+pub fn write_training_curves(records: &[RunRecord], folder: &Path) -> Result<(), ExperimentError> {
+    ensure_font()?;
+    let png = Staged::new(folder.join("training_curves.png"));
+    png.done(draw_curves(BitMapBackend::new(&png.temporary, (1200, 450)).into_drawing_area(), records))?;
+    let svg = Staged::new(folder.join("training_curves.svg"));
+    svg.done(draw_curves(SVGBackend::new(&svg.temporary, (1200, 450)).into_drawing_area(), records))
+}

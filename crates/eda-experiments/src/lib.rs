@@ -1,0 +1,20 @@
+//! # eda-experiments
+//!
+//! The `eda` command line: YAML experiment files with includes and sweeps, the toy stage
+//! pipeline with its content-addressed artifact cache, the results store (Parquet metrics,
+//! summary CSV, Markdown tables) and the plotters figures.
+//!
+//! It owns no algorithm: models, data, alignment and metrics come from the other crates.
+//! Nothing depends on it.
+
+mod artifact_cache;
+pub mod config;
+mod error;
+pub mod figures;
+pub mod report;
+pub mod results_store;
+pub mod sweep;
+pub mod toy_runner;
+
+pub use artifact_cache::{stage_key, ArtifactCache};
+pub use error::ExperimentError;

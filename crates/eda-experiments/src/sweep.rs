@@ -1,0 +1,105 @@
+//! Sweep expansion: tasks x seeds x the Cartesian product of every `sweep` list, each
+//! combination written into the `toy` section and type-checked as a `ToyConfig`.
+
+use std::collections::BTreeMap;
+
+use eda_align::toy_pipeline::ToyConfig;
+use eda_align::AlignError;
+use serde_yaml::{Mapping, Value};
+
+use crate::config::{config_error, typed, LoadedExperiment};
+use crate::ExperimentError;
+
+/// One run of an experiment.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// A readable unique name: task, seed and the swept values.
+    pub id: String,
+    /// Everything the run depends on.
+    pub toy: ToyConfig,
+    /// The swept fields and this run's values.
+    pub swept: BTreeMap<String, Value>,
+}
+
+/// Writes `value` at the dotted `path` of a mapping, creating mappings on the way.
+fn set_path(root: &mut Value, path: &str, value: Value) -> Result<(), String> {
+    let mut node = root;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let Value::Mapping(map) = node else {
+            return Err(format!("`{}` is not a section", parts[..i].join(".")));
+        };
+        let key = Value::String(part.to_string());
+        if i + 1 == parts.len() {
+            map.insert(key, value);
+            return Ok(());
+        }
+        node = map.entry(key).or_insert_with(|| Value::Mapping(Mapping::new()));
+    }
+    Ok(())
+}
+
+fn short(value: &Value) -> String {
+    match value {
+        Value::String(s) => s.clone(),
+        other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+    }
+}
+
+/// Expands the experiment into its runs; `seeds` replaces the file's seed list when given.
+pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Vec<RunSpec>, ExperimentError> {
+    let file = &experiment.path;
+    let config = &experiment.config;
+    let seeds = seeds.unwrap_or(&config.seeds);
+    let mut combinations: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
+    for (key, values) in &config.sweep {
+        combinations = combinations
+            .into_iter()
+            .flat_map(|combo| {
+                values.iter().map(move |v| {
+                    let mut next = combo.clone();
+                    next.insert(key.clone(), v.clone());
+                    next
+                })
+            })
+            .collect();
+    }
+    let mut runs = Vec::new();
+    for &task in &config.tasks {
+        for &seed in seeds {
+            for combo in &combinations {
+                let mut toy = config.toy.clone();
+                for (key, value) in combo {
+                    set_path(&mut toy, key, value.clone()).map_err(|why| config_error(file, format!("sweep.{key}"), why))?;
+                }
+                set_path(&mut toy, "task", Value::String(task.name().into())).expect("toy is a mapping");
+                set_path(&mut toy, "seed", Value::Number(seed.into())).expect("toy is a mapping");
+                let toy: ToyConfig = typed(file, "toy", toy).map_err(|e| mention_sweep(e, combo))?;
+                toy.validate().map_err(|e| match e {
+                    AlignError::Config { field, why } => mention_sweep(config_error(file, format!("toy.{field}"), why), combo),
+                    other => config_error(file, "toy", other.to_string()),
+                })?;
+                let mut id = format!("{}-seed{seed}", task.name());
+                for (key, value) in combo {
+                    id.push_str(&format!("-{}={}", key.rsplit('.').next().unwrap_or(key), short(value)));
+                }
+                runs.push(RunSpec { id, toy, swept: combo.clone() });
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// Says when a bad value came from a sweep list rather than the `toy` section.
+fn mention_sweep(error: ExperimentError, combo: &BTreeMap<String, Value>) -> ExperimentError {
+    match error {
+        ExperimentError::Config { file, key, why } => {
+            let from_sweep = combo.keys().find(|k| key == format!("toy.{k}") || key.starts_with(&format!("toy.{k}.")));
+            match from_sweep {
+                Some(k) => ExperimentError::Config { file, key: format!("sweep.{k}"), why },
+                None => ExperimentError::Config { file, key, why },
+            }
+        }
+        other => other,
+    }
+}

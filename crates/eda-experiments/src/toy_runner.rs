@@ -1,0 +1,366 @@
+//! Runs a toy experiment stage by stage: behavior pretraining, alignment, sampling, metrics.
+//!
+//! Each stage first collects the distinct artifacts its runs need (a beta sweep needs one
+//! behavior model per task and seed), skips those already in the cache, and computes the rest
+//! on `workers` threads (burn's CPU kernels are single-threaded at these sizes, so two tasks on
+//! two cores run twice as fast). An interrupted run restarts at the first missing artifact.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::tensor::Device;
+use eda_align::toy_pipeline::{align_toy, pretrain_toy_behavior, sample_toy_model, toy_alignment_set, toy_dataset, toy_reference, ToyConfig, ToyResult};
+use eda_models::{checkpoint, Bdm};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+
+use crate::artifact_cache::{read_json, read_points, stage_key, write_json, write_points, ArtifactCache};
+use crate::sweep::RunSpec;
+use crate::ExperimentError;
+
+/// A training curve: the mean loss over each window of `every` steps.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Curve {
+    /// Window length in steps.
+    pub every: usize,
+    /// The last step of each window.
+    pub steps: Vec<usize>,
+    /// The mean loss of each window.
+    pub values: Vec<f64>,
+}
+
+impl Curve {
+    fn recorder(every: usize) -> impl FnMut(Option<(usize, f64)>) -> Option<Curve> {
+        let mut curve = Curve { every, ..Curve::default() };
+        let mut window = Vec::with_capacity(every);
+        move |event| match event {
+            Some((step, loss)) => {
+                window.push(loss);
+                if window.len() == every {
+                    curve.steps.push(step + 1);
+                    curve.values.push(window.iter().sum::<f64>() / every as f64);
+                    window.clear();
+                }
+                None
+            }
+            None => Some(std::mem::take(&mut curve)),
+        }
+    }
+}
+
+/// The stage keys of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunKeys {
+    /// Behavior model: task, data, net, pretraining, seed.
+    pub behavior: String,
+    /// Aligned policy: the behavior key, alignment set and alignment config.
+    pub aligned: String,
+    /// Behavior samples: the behavior key and sampler.
+    pub behavior_samples: String,
+    /// Aligned samples: the aligned key and sampler.
+    pub aligned_samples: String,
+    /// Metrics: both sample keys, the reference and the target.
+    pub metrics: String,
+}
+
+impl RunKeys {
+    /// The keys of `config`, each over exactly the fields its stage reads.
+    pub fn of(config: &ToyConfig) -> Self {
+        let c = config;
+        let behavior = stage_key("behavior", &(c.task, c.dataset_size, c.data_fraction, &c.net, &c.pretrain, c.seed));
+        let aligned = stage_key("aligned", &(&behavior, c.alignment_groups, c.k, &c.align));
+        let behavior_samples = stage_key("samples", &(&behavior, &c.sampler, c.eval_samples));
+        let aligned_samples = stage_key("samples", &(&aligned, &c.sampler, c.eval_samples));
+        let metrics = stage_key("metrics", &(&behavior_samples, &aligned_samples, c.reference_size, c.align.alpha, c.align.beta));
+        Self { behavior, aligned, behavior_samples, aligned_samples, metrics }
+    }
+}
+
+/// What a finished run leaves in `out/runs/<id>/result.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The run's name.
+    pub id: String,
+    /// Its full configuration.
+    pub config: ToyConfig,
+    /// Swept fields and their values in this run.
+    pub swept: BTreeMap<String, serde_yaml::Value>,
+    /// Its stage keys.
+    pub keys: RunKeys,
+    /// TOY.md's metrics.
+    pub result: ToyResult,
+    /// Behavior pretraining loss.
+    pub pretrain_curve: Curve,
+    /// Alignment loss.
+    pub align_curve: Curve,
+    /// The samples behind the metrics (little-endian f32 pairs).
+    pub behavior_samples: PathBuf,
+    /// The aligned policy's samples.
+    pub aligned_samples: PathBuf,
+}
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Cache and per-run records.
+    pub out: PathBuf,
+    /// Worker threads.
+    pub workers: usize,
+    /// The compute device.
+    pub device: Device,
+    /// Print the plan and stop.
+    pub dry_run: bool,
+}
+
+/// How many artifacts each stage computed or found in the cache.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageCounts {
+    /// Stage name -> (computed, cached).
+    pub stages: BTreeMap<String, (usize, usize)>,
+}
+
+/// Logging that goes above the progress bars when they are drawn, to stderr otherwise.
+#[derive(Clone)]
+pub struct Log {
+    bars: MultiProgress,
+}
+
+impl Default for Log {
+    fn default() -> Self {
+        Self { bars: MultiProgress::new() }
+    }
+}
+
+impl Log {
+    /// Prints one line.
+    pub fn line(&self, text: impl AsRef<str>) {
+        if self.bars.is_hidden() {
+            eprintln!("{}", text.as_ref());
+        } else {
+            let _ = self.bars.println(text.as_ref());
+        }
+    }
+
+    fn bar(&self, prefix: String, steps: usize) -> ProgressBar {
+        let bar = self.bars.add(ProgressBar::new(steps as u64));
+        let style = ProgressStyle::with_template("{prefix:>28} [{bar:30}] {pos}/{len} {per_sec} ETA {eta} loss {msg}")
+            .expect("a valid template")
+            .progress_chars("=> ");
+        bar.set_style(style);
+        bar.set_prefix(prefix);
+        bar
+    }
+}
+
+/// Runs `job` on every item with up to `workers` threads; the first error wins.
+fn parallel<T: Sync, R: Send>(items: &[T], workers: usize, job: impl Fn(&T) -> Result<R, ExperimentError> + Sync) -> Result<Vec<R>, ExperimentError> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<R, ExperimentError>>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..workers.clamp(1, items.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= items.len() {
+                    break;
+                }
+                let result = job(&items[i]);
+                let failed = result.is_err();
+                results.lock().unwrap()[i] = Some(result);
+                if failed {
+                    next.store(items.len(), Ordering::SeqCst);
+                }
+            });
+        }
+    });
+    let mut out = Vec::with_capacity(items.len());
+    for result in results.into_inner().unwrap() {
+        match result {
+            Some(r) => out.push(r?),
+            None => return Err(ExperimentError::Stage { stage: "worker".into(), why: "stopped after an earlier error".into() }),
+        }
+    }
+    Ok(out)
+}
+
+/// The distinct items of `runs` under `key`, first occurrence kept.
+fn distinct<'a>(runs: &'a [(RunSpec, RunKeys)], key: impl Fn(&RunKeys) -> &String) -> Vec<&'a (RunSpec, RunKeys)> {
+    let mut seen = std::collections::BTreeSet::new();
+    runs.iter().filter(|(_, keys)| seen.insert(key(keys).clone())).collect()
+}
+
+fn stage_failed(stage: &str, id: &str, error: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Stage { stage: format!("{stage} [{id}]"), why: error.to_string() }
+}
+
+/// Runs every stage of `runs`, caching under `options.out`; returns the records and counts.
+pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> Result<(Vec<RunRecord>, StageCounts), ExperimentError> {
+    let cache = ArtifactCache::new(&options.out);
+    let runs: Vec<(RunSpec, RunKeys)> = runs.iter().map(|r| (r.clone(), RunKeys::of(&r.toy))).collect();
+    let mut counts = StageCounts::default();
+    if options.dry_run {
+        for (run, keys) in &runs {
+            let cached = |stage: &str, key: &str, ext: &str| if cache.path(stage, key, ext).exists() { "cached" } else { "to run" };
+            log.line(format!(
+                "{}: behavior {} ({}), aligned {} ({}), metrics {} ({})",
+                run.id,
+                keys.behavior,
+                cached("behavior", &keys.behavior, "json"),
+                keys.aligned,
+                cached("aligned", &keys.aligned, "json"),
+                keys.metrics,
+                cached("metrics", &keys.metrics, "json"),
+            ));
+        }
+        return Ok((vec![], counts));
+    }
+    cache.create()?;
+    let train_device = options.device.clone().autodiff();
+
+    // Stage 1: behavior pretraining, once per distinct behavior key.
+    let todo = distinct(&runs, |k| &k.behavior);
+    let computed = AtomicUsize::new(0);
+    parallel(&todo, options.workers, |(run, keys)| {
+        let done = cache.path("behavior", &keys.behavior, "json");
+        let model_path = cache.path("behavior", &keys.behavior, "ckpt");
+        if done.exists() && model_path.exists() {
+            log.line(format!("[{}] behavior: cached {}", run.id, model_path.display()));
+            return Ok(());
+        }
+        let c = &run.toy;
+        let bar = log.bar(format!("{} behavior", c.task), c.pretrain.steps);
+        let mut record = Curve::recorder(50);
+        let start = Instant::now();
+        let data = toy_dataset(c);
+        let model = pretrain_toy_behavior(c, &data, &train_device, |step, loss| {
+            record(Some((step, loss)));
+            if step % 10 == 0 {
+                bar.set_position(step as u64);
+                bar.set_message(format!("{loss:.4}"));
+            }
+        })
+        .map_err(|e| stage_failed("behavior", &run.id, e))?;
+        bar.finish_and_clear();
+        checkpoint::save(&model.valid(), &model_path).map_err(|e| stage_failed("behavior", &run.id, e))?;
+        write_json(&done, &record(None).expect("the curve"))?;
+        computed.fetch_add(1, Ordering::SeqCst);
+        log.line(format!("[{}] behavior: trained in {:.1?} -> {}", run.id, start.elapsed(), model_path.display()));
+        Ok(())
+    })?;
+    let n = computed.swap(0, Ordering::SeqCst);
+    counts.stages.insert("behavior".into(), (n, todo.len() - n));
+
+    // Stage 2: alignment, once per distinct aligned key.
+    let todo = distinct(&runs, |k| &k.aligned);
+    parallel(&todo, options.workers, |(run, keys)| {
+        let done = cache.path("aligned", &keys.aligned, "json");
+        let model_path = cache.path("aligned", &keys.aligned, "ckpt");
+        if done.exists() && model_path.exists() {
+            log.line(format!("[{}] align: cached {}", run.id, model_path.display()));
+            return Ok(());
+        }
+        let c = &run.toy;
+        let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| stage_failed("align", &run.id, e))?;
+        let set = toy_alignment_set(c).map_err(|e| stage_failed("align", &run.id, e))?;
+        let bar = log.bar(format!("{} align beta={}", c.task, c.align.beta), c.align.steps);
+        let mut record = Curve::recorder(20);
+        let start = Instant::now();
+        let policy = align_toy(c, behavior, &set, &train_device, |step, loss| {
+            record(Some((step, loss)));
+            if step % 10 == 0 {
+                bar.set_position(step as u64);
+                bar.set_message(format!("{loss:.4}"));
+            }
+        })
+        .map_err(|e| stage_failed("align", &run.id, e))?;
+        bar.finish_and_clear();
+        checkpoint::save(&policy.valid(), &model_path).map_err(|e| stage_failed("align", &run.id, e))?;
+        write_json(&done, &record(None).expect("the curve"))?;
+        computed.fetch_add(1, Ordering::SeqCst);
+        log.line(format!("[{}] align: trained in {:.1?} -> {}", run.id, start.elapsed(), model_path.display()));
+        Ok(())
+    })?;
+    let n = computed.swap(0, Ordering::SeqCst);
+    counts.stages.insert("align".into(), (n, todo.len() - n));
+
+    // Stage 3: samples of every distinct model.
+    let mut sample_jobs: Vec<(String, PathBuf, String, ToyConfig)> = Vec::new();
+    for (run, keys) in &runs {
+        for (model_stage, model_key, sample_key) in [("behavior", &keys.behavior, &keys.behavior_samples), ("aligned", &keys.aligned, &keys.aligned_samples)] {
+            if !sample_jobs.iter().any(|(k, ..)| k == sample_key) {
+                sample_jobs.push((sample_key.clone(), cache.path(model_stage, model_key, "ckpt"), run.id.clone(), run.toy.clone()));
+            }
+        }
+    }
+    parallel(&sample_jobs, options.workers, |(key, model_path, id, c)| {
+        let path = cache.path("samples", key, "f32");
+        if path.exists() {
+            return Ok(());
+        }
+        let start = Instant::now();
+        let model: Bdm = checkpoint::load(model_path, &options.device).map_err(|e| stage_failed("samples", id, e))?;
+        let points = sample_toy_model(c, &model, &format!("samples-{key}"), &options.device).map_err(|e| stage_failed("samples", id, e))?;
+        write_points(&path, &points)?;
+        computed.fetch_add(1, Ordering::SeqCst);
+        log.line(format!("[{id}] samples: {} points in {:.1?} -> {}", c.eval_samples, start.elapsed(), path.display()));
+        Ok(())
+    })?;
+    let n = computed.swap(0, Ordering::SeqCst);
+    counts.stages.insert("samples".into(), (n, sample_jobs.len() - n));
+
+    // Stage 4: metrics and the per-run record.
+    let records = parallel(&runs, options.workers, |(run, keys)| {
+        let c = &run.toy;
+        let metrics_path = cache.path("metrics", &keys.metrics, "json");
+        let behavior_samples = cache.path("samples", &keys.behavior_samples, "f32");
+        let aligned_samples = cache.path("samples", &keys.aligned_samples, "f32");
+        let result: ToyResult = if metrics_path.exists() {
+            read_json(&metrics_path)?
+        } else {
+            let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
+            let b = read_points(&behavior_samples, c.eval_samples)?;
+            let a = read_points(&aligned_samples, c.eval_samples)?;
+            let result = ToyResult::measure(c, &reference, &b, &a);
+            write_json(&metrics_path, &result)?;
+            computed.fetch_add(1, Ordering::SeqCst);
+            result
+        };
+        let record = RunRecord {
+            id: run.id.clone(),
+            config: c.clone(),
+            swept: run.swept.clone(),
+            keys: keys.clone(),
+            result,
+            pretrain_curve: read_json(&cache.path("behavior", &keys.behavior, "json"))?,
+            align_curve: read_json(&cache.path("aligned", &keys.aligned, "json"))?,
+            behavior_samples,
+            aligned_samples,
+        };
+        let run_dir = options.out.join("runs").join(&run.id);
+        std::fs::create_dir_all(&run_dir).map_err(|e| ExperimentError::io(&run_dir, e))?;
+        write_json(&run_dir.join("result.json"), &record)?;
+        Ok(record)
+    })?;
+    let n = computed.swap(0, Ordering::SeqCst);
+    counts.stages.insert("metrics".into(), (n, runs.len() - n));
+    Ok((records, counts))
+}
+
+/// Reads every `runs/*/result.json` under `out`, sorted by run name.
+pub fn read_records(out: &Path) -> Result<Vec<RunRecord>, ExperimentError> {
+    let runs = out.join("runs");
+    let entries = std::fs::read_dir(&runs).map_err(|e| ExperimentError::io(&runs, e))?;
+    let mut records = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| ExperimentError::io(&runs, e))?;
+        let path = entry.path().join("result.json");
+        if path.exists() {
+            records.push(read_json::<RunRecord>(&path)?);
+        }
+    }
+    records.sort_by(|a, b| a.id.cmp(&b.id));
+    Ok(records)
+}

@@ -1,0 +1,168 @@
+//! The `eda` binary end to end on tiny budgets: config errors, stage caching across a sweep,
+//! and resuming after a kill.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("eda-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn eda(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eda")).args(args).output().unwrap()
+}
+
+/// A budget small enough for a test: seconds per run.
+const TINY: &str = r#"
+toy:
+  dataset_size: 4000
+  net: {action_dim: 2, state_dim: 0, action_width: 32, hidden: 64, blocks: 1, expansion: 2, dropout: 0.0}
+  pretrain: {steps: STEPS, batch_size: 256, learning_rate: 0.003, decay: linear}
+  alignment_groups: 400
+  k: 8
+  align: {alpha: 1.0, beta: 0.3, learning_rate: 0.0003, batch_states: 32, steps: ALIGN}
+  sampler: {order: 3, steps: 10, spacing: log_snr}
+  eval_samples: 3000
+  reference_size: 30000
+"#;
+
+fn write_config(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let path = dir.join(format!("{name}.yaml"));
+    std::fs::write(&path, body).unwrap();
+    path
+}
+
+fn tiny(steps: usize, align: usize) -> String {
+    TINY.replace("STEPS", &steps.to_string()).replace("ALIGN", &align.to_string())
+}
+
+fn run(config: &Path, dir: &Path, out: &str) -> Output {
+    let out = dir.join(out);
+    let results = out.join("report");
+    eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", results.to_str().unwrap(), "--workers", "1"])
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).trim().to_string()
+}
+
+#[test]
+fn malformed_configs_fail_with_file_key_and_exit_code_2() {
+    let dir = scratch("malformed");
+    let cases = [
+        ("unknown_key", "name: x\ntoy:\n  align: {betta: 0.3}\n", "toy.align.betta", "unknown field `betta`"),
+        ("wrong_type", "name: x\ntoy:\n  k: sixteen\n", "toy.k", "invalid type"),
+        ("empty_sweep", "name: x\nsweep:\n  align.beta: []\n", "sweep.align.beta", "empty list"),
+        ("negative_beta", "name: x\ntoy:\n  align: {beta: -1.0}\n", "toy.align.beta", "must be a positive number"),
+        ("negative_swept_beta", "name: x\nsweep:\n  align.beta: [0.3, -0.1]\n", "sweep.align.beta", "must be a positive number"),
+        ("unknown_task", "name: x\ntasks: [spiral]\n", "tasks[0]", "unknown variant `spiral`"),
+        ("missing_include", "include: nowhere.yaml\nname: x\n", "include", "nowhere.yaml: no such file"),
+        ("top_level_typo", "name: x\nseed: [1]\n", "seed", "unknown field `seed`"),
+    ];
+    for (name, body, key, why) in cases {
+        let path = write_config(&dir, name, body);
+        let output = eda(&["run", path.to_str().unwrap(), "--dry-run"]);
+        let message = stderr(&output);
+        println!("{name}: {message}");
+        assert_eq!(output.status.code(), Some(2), "{name}: {message}");
+        assert_eq!(message.lines().count(), 1, "{name}: one line expected");
+        assert!(message.contains(&format!(": {key}: ")), "{name}: key `{key}` missing in {message}");
+        assert!(message.contains(why), "{name}: `{why}` missing in {message}");
+        assert!(message.contains(&path.display().to_string()), "{name}: file missing in {message}");
+    }
+}
+
+#[test]
+fn includes_merge_and_the_including_file_wins() {
+    let dir = scratch("include");
+    write_config(&dir, "base", &format!("{}\nreport: {{toy_grid: false}}\n", tiny(20, 5)));
+    let path = write_config(&dir, "child", "include: base.yaml\nname: child\ntasks: [moons]\ntoy:\n  k: 4\n");
+    let output = eda(&["run", path.to_str().unwrap(), "--dry-run", "--out", dir.join("out").to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(stderr(&output).contains("moons-seed0"));
+}
+
+fn counts(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("stage_counts.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_beta_sweep_trains_the_behavior_model_once_and_a_rerun_reuses_everything() {
+    let dir = scratch("sweep");
+    let body = format!("name: sweep\ntasks: [moons]\n{}\nsweep:\n  align.beta: [0.1, 0.3, 1.0]\nreport: {{ablation: align.beta}}\n", tiny(60, 20));
+    let config = write_config(&dir, "sweep", &body);
+    let first = run(&config, &dir, "out");
+    assert!(first.status.success(), "{}", stderr(&first));
+    let c = counts(&dir.join("out"));
+    println!("first run: {c}");
+    assert_eq!(c["stages"]["behavior"], serde_json::json!([1, 0]));
+    assert_eq!(c["stages"]["align"], serde_json::json!([3, 0]));
+    assert_eq!(c["stages"]["samples"], serde_json::json!([4, 0]));
+    let table = std::fs::read_to_string(dir.join("out/report/table.md")).unwrap();
+    assert_eq!(table.matches("| moons |").count(), 3);
+    for figure in ["ablation_align_beta.png", "ablation_align_beta.svg", "training_curves.png", "metrics.parquet", "summary.csv"] {
+        assert!(dir.join("out/report").join(figure).exists(), "{figure}");
+    }
+
+    let start = Instant::now();
+    let second = run(&config, &dir, "out");
+    assert!(second.status.success());
+    let c = counts(&dir.join("out"));
+    println!("rerun in {:.1?}: {c}", start.elapsed());
+    for stage in ["behavior", "align", "samples", "metrics"] {
+        assert_eq!(c["stages"][stage][0], 0, "{stage} recomputed on a rerun");
+    }
+    assert_eq!(std::fs::read_to_string(dir.join("out/report/table.md")).unwrap(), table);
+}
+
+fn has_artifact(out: &Path, prefix: &str) -> bool {
+    std::fs::read_dir(out.join("cache"))
+        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(prefix) && e.file_name().to_string_lossy().ends_with(".json")))
+        .unwrap_or(false)
+}
+
+/// Starts `eda run` and kills it `delay` after the stage artifact `wait_for` appears (or after
+/// `delay` from the start).
+fn run_and_kill(config: &Path, out: &Path, wait_for: Option<&str>, delay: Duration) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", out.join("report").to_str().unwrap(), "--workers", "1"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    if let Some(prefix) = wait_for {
+        while !has_artifact(out, prefix) {
+            assert!(start.elapsed() < Duration::from_secs(120), "stage never finished");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+    std::thread::sleep(delay);
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+#[test]
+fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
+    let dir = scratch("resume");
+    let body = format!("name: resume\ntasks: [8gaussians]\n{}\nreport: {{toy_grid: false}}\n", tiny(1500, 1000));
+    let config = write_config(&dir, "resume", &body);
+    let whole = run(&config, &dir, "whole");
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    let expected = std::fs::read_to_string(dir.join("whole/report/summary.csv")).unwrap();
+
+    // Killed during behavior pretraining, then during alignment; each rerun picks up the rest.
+    let out = dir.join("killed");
+    run_and_kill(&config, &out, None, Duration::from_millis(500));
+    assert!(!has_artifact(&out, "behavior-"), "the first kill came after pretraining");
+    run_and_kill(&config, &out, Some("behavior-"), Duration::from_millis(200));
+    assert!(has_artifact(&out, "behavior-") && !has_artifact(&out, "aligned-"), "the second kill missed alignment");
+    let finish = run(&config, &dir, "killed");
+    assert!(finish.status.success(), "{}", stderr(&finish));
+    let log = stderr(&finish);
+    assert!(log.contains("behavior: cached"), "{log}");
+    assert_eq!(std::fs::read_to_string(out.join("report/summary.csv")).unwrap(), expected);
+}

@@ -1,0 +1,189 @@
+//! Behavior pretraining: Adam on a diffusion model's denoising loss (M4) over a fixed set of
+//! actions (and states), minibatches shuffled per epoch, learning rate decayed linearly.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_data::{gather_rows, EpochSampler};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::adam::Adam;
+use crate::bdm::Bdm;
+use crate::eps_net::EpsNet;
+use crate::noising::NoisedBatch;
+use crate::ModelError;
+
+/// How the learning rate moves over training.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LearningRateDecay {
+    /// The same rate for every step (the reference code).
+    Constant,
+    /// Linearly down to zero at the last step: the final weights are far less noisy.
+    Linear,
+}
+
+/// Budget and optimiser of a pretraining run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PretrainConfig {
+    /// Adam steps.
+    pub steps: usize,
+    /// Rows per minibatch.
+    pub batch_size: usize,
+    /// Adam's (initial) learning rate.
+    pub learning_rate: f64,
+    /// The learning-rate schedule.
+    pub decay: LearningRateDecay,
+}
+
+impl Default for PretrainConfig {
+    fn default() -> Self {
+        Self { steps: 4000, batch_size: 512, learning_rate: 3e-3, decay: LearningRateDecay::Linear }
+    }
+}
+
+impl PretrainConfig {
+    /// Rejects empty budgets and non-positive rates, naming the field.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let fail = |field: &str, why: &str| Err(ModelError::Config { field: field.into(), why: why.into() });
+        if self.steps == 0 {
+            return fail("steps", "must be at least 1");
+        }
+        if self.batch_size == 0 {
+            return fail("batch_size", "must be at least 1");
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+            return fail("learning_rate", "must be a positive number");
+        }
+        Ok(())
+    }
+
+    /// The learning rate at `step` (0-based).
+    pub fn learning_rate_at(&self, step: usize) -> f64 {
+        match self.decay {
+            LearningRateDecay::Constant => self.learning_rate,
+            LearningRateDecay::Linear => self.learning_rate * (1.0 - step as f64 / self.steps as f64),
+        }
+    }
+}
+
+/// Row-major training data: `actions` `[N, action_dim]`, `states` `[N, state_dim]` (empty when
+/// `state_dim` is 0).
+#[derive(Debug, Clone, Copy)]
+pub struct BehaviorData<'a> {
+    /// Actions, row-major.
+    pub actions: &'a [f32],
+    /// States, row-major; empty for a state-free task.
+    pub states: &'a [f32],
+    /// |A|.
+    pub action_dim: usize,
+    /// |S|, 0 for none.
+    pub state_dim: usize,
+}
+
+impl BehaviorData<'_> {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.actions.len() / self.action_dim.max(1)
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn validate(&self) -> Result<(), ModelError> {
+        let rows = self.len();
+        let shape = |what: &str, expected: String, got: usize| {
+            Err(ModelError::Shape { what: what.into(), expected, got: vec![got] })
+        };
+        if rows == 0 || self.actions.len() != rows * self.action_dim {
+            return shape("actions", format!("a positive multiple of {} values", self.action_dim), self.actions.len());
+        }
+        if self.states.len() != rows * self.state_dim {
+            return shape("states", format!("{rows} x {} values", self.state_dim), self.states.len());
+        }
+        if let Some(bad) = self.actions.iter().chain(self.states).find(|v| !v.is_finite()) {
+            return Err(ModelError::NonFinite { what: format!("training data value {bad}") });
+        }
+        Ok(())
+    }
+}
+
+/// A model with a denoising training loss (dropout masks drawn from `rng`).
+pub trait DenoisingModel: Module {
+    /// The loss on one noised batch.
+    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1>;
+    /// The model's noise schedule.
+    fn schedule(&self) -> crate::VpSchedule;
+    /// |A| and |S| the model was built for.
+    fn dims(&self) -> (usize, usize);
+}
+
+impl DenoisingModel for Bdm {
+    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
+        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+        self.denoising_loss(batch, &masks)
+    }
+    fn schedule(&self) -> crate::VpSchedule {
+        self.config().schedule
+    }
+    fn dims(&self) -> (usize, usize) {
+        (self.config().net.action_dim, self.config().net.state_dim)
+    }
+}
+
+impl DenoisingModel for EpsNet {
+    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
+        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+        self.denoising_loss(batch, &masks)
+    }
+    fn schedule(&self) -> crate::VpSchedule {
+        self.config().schedule
+    }
+    fn dims(&self) -> (usize, usize) {
+        (self.config().net.action_dim, self.config().net.state_dim)
+    }
+}
+
+/// Trains `model` (on an autodiff `device`) for `config.steps` steps; calls `on_step(step, loss)`
+/// after each. Minibatch order, noise, times and dropout all come from `seed`.
+pub fn pretrain<M: DenoisingModel>(
+    mut model: M,
+    data: BehaviorData<'_>,
+    config: &PretrainConfig,
+    seed: u64,
+    device: &Device,
+    mut on_step: impl FnMut(usize, f64),
+) -> Result<M, ModelError> {
+    config.validate()?;
+    data.validate()?;
+    let (action_dim, state_dim) = model.dims();
+    if (action_dim, state_dim) != (data.action_dim, data.state_dim) {
+        return Err(ModelError::Shape {
+            what: "training data (|A|, |S|)".into(),
+            expected: format!("({action_dim}, {state_dim}) as the model"),
+            got: vec![data.action_dim, data.state_dim],
+        });
+    }
+    let schedule = model.schedule();
+    let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
+    let mut adam = Adam::new(config.learning_rate);
+    for step in 0..config.steps {
+        adam.set_learning_rate(config.learning_rate_at(step));
+        let rows = sampler.next_batch();
+        let batch_size = rows.len();
+        let tensor = |values: Vec<f32>, width: usize| Tensor::<2>::from_data(TensorData::new(values, [batch_size, width]), device);
+        let actions = tensor(gather_rows(data.actions, action_dim, rows), action_dim);
+        let states = (state_dim > 0).then(|| tensor(gather_rows(data.states, state_dim, rows), state_dim));
+        let batch = NoisedBatch::draw(actions, states, &schedule, &mut rng);
+        let loss = model.training_loss(&batch, &mut rng);
+        let (next, value) = adam.step(model, loss)?;
+        model = next;
+        on_step(step, value);
+    }
+    Ok(model)
+}
