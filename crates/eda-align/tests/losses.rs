@@ -127,7 +127,7 @@ fn value_alignment_reaches_mode_weights_proportional_to_w_exp_alpha_e_over_beta(
             let loss = value_loss(logits, tensor(q, b, k, &device), alpha);
             model = adam.step(model, loss).unwrap().0;
         }
-        let theta = model.theta.val().into_data().convert::<f64>().to_vec::<f64>().unwrap();
+        let theta = model.theta.val().into_data().convert::<f64>().try_to_vec::<f64>().unwrap();
         let aligned: Vec<f64> = (0..3).map(|m| weights[m] * theta[m].exp()).collect();
         let target: Vec<f64> = (0..3).map(|m| weights[m] * (alpha * energies[m] as f64 / beta).exp()).collect();
         let (za, zt) = (aligned.iter().sum::<f64>(), target.iter().sum::<f64>());
