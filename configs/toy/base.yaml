@@ -11,7 +11,7 @@ toy:
     expansion: 2
     dropout: 0.0
   pretrain:
-    steps: 2000
+    steps: 1600
     batch_size: 512
     learning_rate: 0.003
     decay: linear
@@ -24,7 +24,7 @@ toy:
     learning_rate: 0.0003
     decay: linear
     batch_states: 64
-    steps: 500
+    steps: 400
   sampler:
     order: 3
     steps: 15
