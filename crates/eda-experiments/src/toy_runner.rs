@@ -196,6 +196,44 @@ fn stage_failed(stage: &str, id: &str, error: impl std::fmt::Display) -> Experim
     ExperimentError::Stage { stage: format!("{stage} [{id}]"), why: error.to_string() }
 }
 
+/// A stage that trains one model: cached as `<name>-<key>.ckpt` plus its loss curve in
+/// `<name>-<key>.json`, written after the checkpoint (the JSON marks the stage as done).
+struct TrainingStage<'a> {
+    cache: &'a ArtifactCache,
+    log: &'a Log,
+    name: &'static str,
+    key: &'a str,
+    run: &'a str,
+}
+
+impl TrainingStage<'_> {
+    /// Trains with `train` (which reports each step's loss) unless cached; true if it trained.
+    fn run(&self, label: String, steps: usize, curve_every: usize, train: impl FnOnce(&mut dyn FnMut(usize, f64)) -> Result<Bdm, String>) -> Result<bool, ExperimentError> {
+        let done = self.cache.path(self.name, self.key, "json");
+        let model_path = self.cache.path(self.name, self.key, "ckpt");
+        if done.exists() && model_path.exists() {
+            self.log.line(format!("[{}] {}: cached {}", self.run, self.name, model_path.display()));
+            return Ok(false);
+        }
+        let bar = self.log.bar(label, steps);
+        let mut record = Curve::recorder(curve_every);
+        let start = Instant::now();
+        let mut on_step = |step: usize, loss: f64| {
+            record(Some((step, loss)));
+            if step % 10 == 0 {
+                bar.set_position(step as u64);
+                bar.set_message(format!("{loss:.4}"));
+            }
+        };
+        let model = train(&mut on_step).map_err(|e| stage_failed(self.name, self.run, e))?;
+        bar.finish_and_clear();
+        checkpoint::save(&model.valid(), &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
+        write_json(&done, &record(None).expect("the curve"))?;
+        self.log.line(format!("[{}] {}: trained in {:.1?} -> {}", self.run, self.name, start.elapsed(), model_path.display()));
+        Ok(true)
+    }
+}
+
 /// Runs every stage of `runs`, caching under `options.out`; returns the records and counts.
 pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> Result<(Vec<RunRecord>, StageCounts), ExperimentError> {
     let cache = ArtifactCache::new(&options.out);
@@ -224,30 +262,12 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     let todo = distinct(&runs, |k| &k.behavior);
     let computed = AtomicUsize::new(0);
     parallel(&todo, options.workers, |(run, keys)| {
-        let done = cache.path("behavior", &keys.behavior, "json");
-        let model_path = cache.path("behavior", &keys.behavior, "ckpt");
-        if done.exists() && model_path.exists() {
-            log.line(format!("[{}] behavior: cached {}", run.id, model_path.display()));
-            return Ok(());
-        }
         let c = &run.toy;
-        let bar = log.bar(format!("{} behavior", c.task), c.pretrain.steps);
-        let mut record = Curve::recorder(50);
-        let start = Instant::now();
-        let data = toy_dataset(c);
-        let model = pretrain_toy_behavior(c, &data, &train_device, |step, loss| {
-            record(Some((step, loss)));
-            if step % 10 == 0 {
-                bar.set_position(step as u64);
-                bar.set_message(format!("{loss:.4}"));
-            }
-        })
-        .map_err(|e| stage_failed("behavior", &run.id, e))?;
-        bar.finish_and_clear();
-        checkpoint::save(&model.valid(), &model_path).map_err(|e| stage_failed("behavior", &run.id, e))?;
-        write_json(&done, &record(None).expect("the curve"))?;
-        computed.fetch_add(1, Ordering::SeqCst);
-        log.line(format!("[{}] behavior: trained in {:.1?} -> {}", run.id, start.elapsed(), model_path.display()));
+        let stage = TrainingStage { cache: &cache, log, name: "behavior", key: &keys.behavior, run: &run.id };
+        let trained = stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |on_step| {
+            pretrain_toy_behavior(c, &toy_dataset(c), &train_device, on_step).map_err(|e| e.to_string())
+        })?;
+        computed.fetch_add(trained as usize, Ordering::SeqCst);
         Ok(())
     })?;
     let n = computed.swap(0, Ordering::SeqCst);
@@ -256,31 +276,14 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     // Stage 2: alignment, once per distinct aligned key.
     let todo = distinct(&runs, |k| &k.aligned);
     parallel(&todo, options.workers, |(run, keys)| {
-        let done = cache.path("aligned", &keys.aligned, "json");
-        let model_path = cache.path("aligned", &keys.aligned, "ckpt");
-        if done.exists() && model_path.exists() {
-            log.line(format!("[{}] align: cached {}", run.id, model_path.display()));
-            return Ok(());
-        }
         let c = &run.toy;
-        let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| stage_failed("align", &run.id, e))?;
-        let set = toy_alignment_set(c).map_err(|e| stage_failed("align", &run.id, e))?;
-        let bar = log.bar(format!("{} align beta={}", c.task, c.align.beta), c.align.steps);
-        let mut record = Curve::recorder(20);
-        let start = Instant::now();
-        let policy = align_toy(c, behavior, &set, &train_device, |step, loss| {
-            record(Some((step, loss)));
-            if step % 10 == 0 {
-                bar.set_position(step as u64);
-                bar.set_message(format!("{loss:.4}"));
-            }
-        })
-        .map_err(|e| stage_failed("align", &run.id, e))?;
-        bar.finish_and_clear();
-        checkpoint::save(&policy.valid(), &model_path).map_err(|e| stage_failed("align", &run.id, e))?;
-        write_json(&done, &record(None).expect("the curve"))?;
-        computed.fetch_add(1, Ordering::SeqCst);
-        log.line(format!("[{}] align: trained in {:.1?} -> {}", run.id, start.elapsed(), model_path.display()));
+        let stage = TrainingStage { cache: &cache, log, name: "aligned", key: &keys.aligned, run: &run.id };
+        let trained = stage.run(format!("{} align beta={}", c.task, c.align.beta), c.align.steps, 20, |on_step| {
+            let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| e.to_string())?;
+            let set = toy_alignment_set(c).map_err(|e| e.to_string())?;
+            align_toy(c, behavior, &set, &train_device, on_step).map_err(|e| e.to_string())
+        })?;
+        computed.fetch_add(trained as usize, Ordering::SeqCst);
         Ok(())
     })?;
     let n = computed.swap(0, Ordering::SeqCst);

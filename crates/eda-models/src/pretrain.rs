@@ -122,31 +122,26 @@ pub trait DenoisingModel: Module {
     fn dims(&self) -> (usize, usize);
 }
 
-impl DenoisingModel for Bdm {
-    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
-        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-        self.denoising_loss(batch, &masks)
-    }
-    fn schedule(&self) -> crate::VpSchedule {
-        self.config().schedule
-    }
-    fn dims(&self) -> (usize, usize) {
-        (self.config().net.action_dim, self.config().net.state_dim)
-    }
+/// Bdm and EpsNet train the same way: their own dropout masks and (M4).
+macro_rules! denoising_model {
+    ($model:ty) => {
+        impl DenoisingModel for $model {
+            fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
+                let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+                self.denoising_loss(batch, &masks)
+            }
+            fn schedule(&self) -> crate::VpSchedule {
+                self.config().schedule
+            }
+            fn dims(&self) -> (usize, usize) {
+                (self.config().net.action_dim, self.config().net.state_dim)
+            }
+        }
+    };
 }
 
-impl DenoisingModel for EpsNet {
-    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
-        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-        self.denoising_loss(batch, &masks)
-    }
-    fn schedule(&self) -> crate::VpSchedule {
-        self.config().schedule
-    }
-    fn dims(&self) -> (usize, usize) {
-        (self.config().net.action_dim, self.config().net.state_dim)
-    }
-}
+denoising_model!(Bdm);
+denoising_model!(EpsNet);
 
 /// Trains `model` (on an autodiff `device`) for `config.steps` steps; calls `on_step(step, loss)`
 /// after each. Minibatch order, noise, times and dropout all come from `seed`.
