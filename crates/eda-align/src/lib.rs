@@ -12,6 +12,7 @@ mod aligner;
 mod alignment_loss;
 mod alignment_set;
 mod best_of_n;
+pub mod benchmark;
 mod error;
 pub mod toy_pipeline;
 

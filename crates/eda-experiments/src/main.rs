@@ -49,7 +49,7 @@ enum Command {
         /// The run folder (the `--out` of `eda run`), e.g. runs/toy-quickstart.
         out: PathBuf,
     },
-    /// Print the speed tables of the model crate (one run, this machine).
+    /// Print the speed table of models and alignment (one run, this machine).
     Bench,
 }
 
@@ -105,7 +105,9 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let device = burn::tensor::Device::flex();
             let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
             println!("eda-models benchmark, Flex backend, {threads} hardware threads\n");
-            print!("{}", eda_models::benchmark::markdown(&eda_models::benchmark::reference_table(&device)));
+            let mut rows = eda_models::benchmark::reference_table(&device);
+            rows.extend(eda_align::benchmark::reference_table(&device));
+            print!("{}", eda_models::benchmark::markdown(&rows));
             Ok(())
         }
     }
