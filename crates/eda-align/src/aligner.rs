@@ -9,7 +9,7 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, EpochSampler};
-use eda_models::{standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, T_MIN};
+use eda_models::{load_training_state, save_training_state, standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -184,13 +184,16 @@ impl Aligner {
 }
 
 /// Aligns a copy of `behavior` on `set` for `config.steps` steps (states shuffled per epoch);
-/// calls `on_step(step, loss)` after each. Everything random comes from `seed`.
+/// calls `on_step(step, loss)` after each. Everything random comes from `seed`. With a
+/// `checkpoint`, the policy, Adam and RNG are saved every `checkpoint.every` steps and a saved
+/// state is continued from (the file is removed at the end).
 pub fn align(
     behavior: Bdm,
     set: &AlignmentSet,
     config: &AlignConfig,
     seed: u64,
     device: &Device,
+    checkpoint: Option<&TrainingCheckpoint>,
     mut on_step: impl FnMut(usize, f64),
 ) -> Result<Bdm, AlignError> {
     set.validate()?;
@@ -207,10 +210,26 @@ pub fn align(
     let mut aligner = Aligner::new(behavior, config.clone())?;
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
-    for step in 0..config.steps {
+    let mut start = 0;
+    if let Some(state) = checkpoint.map(|c| load_training_state::<Bdm>(&c.path, device, config.learning_rate)).transpose()?.flatten() {
+        aligner.policy = state.model;
+        aligner.adam = state.adam;
+        rng = state.rng;
+        start = state.step;
+    }
+    for _ in 0..start {
+        sampler.next_batch();
+    }
+    for step in start..config.steps {
         let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, &mut rng, device);
         let loss = aligner.step(&batch, step)?;
         on_step(step, loss);
+        if let Some(c) = checkpoint.filter(|c| c.every > 0 && (step + 1) % c.every == 0 && step + 1 < config.steps) {
+            save_training_state(&c.path, &aligner.policy, &aligner.adam, step + 1, &rng)?;
+        }
+    }
+    if let Some(c) = checkpoint {
+        let _ = std::fs::remove_file(&c.path);
     }
     Ok(aligner.into_policy())
 }

@@ -5,7 +5,7 @@
 use burn::module::Module;
 use burn::tensor::Device;
 use eda_data::{GridHistogram, Reweighting, ToyReference, ToySamples, ToyTask, EVALUATION_SIZE, REFERENCE_SIZE};
-use eda_models::{pretrain, ModelError, BehaviorData, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig, StepSpacing, VpSchedule};
+use eda_models::{pretrain, ModelError, TrainingCheckpoint, BehaviorData, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig, StepSpacing, VpSchedule};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -146,10 +146,16 @@ pub fn toy_dataset(config: &ToyConfig) -> ToySamples {
 }
 
 /// Stage 2: behavior pretraining on the dataset (an autodiff `device`).
-pub fn pretrain_toy_behavior(config: &ToyConfig, data: &ToySamples, device: &Device, on_step: impl FnMut(usize, f64)) -> Result<Bdm, AlignError> {
+pub fn pretrain_toy_behavior(
+    config: &ToyConfig,
+    data: &ToySamples,
+    device: &Device,
+    checkpoint: Option<&TrainingCheckpoint>,
+    on_step: impl FnMut(usize, f64),
+) -> Result<Bdm, AlignError> {
     let model = Bdm::new(BdmConfig { net: config.net.clone(), schedule: VpSchedule::default() }, stage_seed(config.seed, "init"), device)?;
     let data = BehaviorData { actions: &data.points, states: &[], action_dim: 2, state_dim: 0 };
-    Ok(pretrain(model, data, &config.pretrain, stage_seed(config.seed, "pretrain"), device, on_step)?)
+    Ok(pretrain(model, data, &config.pretrain, stage_seed(config.seed, "pretrain"), device, checkpoint, on_step)?)
 }
 
 /// Stage 3: the alignment set (K generator samples per group, labelled by their energies).
@@ -159,8 +165,15 @@ pub fn toy_alignment_set(config: &ToyConfig) -> Result<AlignmentSet, AlignError>
 }
 
 /// Stage 4: alignment of a copy of the behavior model (an autodiff `device`).
-pub fn align_toy(config: &ToyConfig, behavior: Bdm, set: &AlignmentSet, device: &Device, on_step: impl FnMut(usize, f64)) -> Result<Bdm, AlignError> {
-    align(behavior, set, &config.align, stage_seed(config.seed, "align"), device, on_step)
+pub fn align_toy(
+    config: &ToyConfig,
+    behavior: Bdm,
+    set: &AlignmentSet,
+    device: &Device,
+    checkpoint: Option<&TrainingCheckpoint>,
+    on_step: impl FnMut(usize, f64),
+) -> Result<Bdm, AlignError> {
+    align(behavior, set, &config.align, stage_seed(config.seed, "align"), device, checkpoint, on_step)
 }
 
 /// One model measured against one target (TOY.md's metrics).
@@ -262,9 +275,9 @@ pub fn run_toy(config: &ToyConfig, device: &Device) -> Result<ToyOutcome, AlignE
     config.validate()?;
     let train_device = device.clone().autodiff();
     let data = toy_dataset(config);
-    let behavior = pretrain_toy_behavior(config, &data, &train_device, |_, _| {})?;
+    let behavior = pretrain_toy_behavior(config, &data, &train_device, None, |_, _| {})?;
     let set = toy_alignment_set(config)?;
-    let aligned = align_toy(config, behavior.clone(), &set, &train_device, |_, _| {})?;
+    let aligned = align_toy(config, behavior.clone(), &set, &train_device, None, |_, _| {})?;
     let behavior_points = sample_toy_model(config, &behavior.valid(), "behavior_samples", device)?;
     let aligned_points = sample_toy_model(config, &aligned.valid(), "aligned_samples", device)?;
     let reference = toy_reference(config)?;

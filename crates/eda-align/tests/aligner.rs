@@ -80,13 +80,13 @@ fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
     println!("| task | beta | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy behavior / aligned / target | gap closed |");
     for task in [ToyTask::Moons, ToyTask::TwoSpirals] {
         let config = test_config(task);
-        let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config), &train, |_, _| {}).unwrap();
+        let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config), &train, None, |_, _| {}).unwrap();
         let behavior_points = sample_toy_model(&config, &behavior.valid(), "behavior", &device).unwrap();
         let reference = toy_reference(&config).unwrap();
         let set = toy_alignment_set(&config).unwrap();
         for beta in [0.1, 0.3, 1.0] {
             let config = ToyConfig { align: AlignConfig { beta, ..config.align.clone() }, ..config.clone() };
-            let aligned = align_toy(&config, behavior.clone(), &set, &train, |_, _| {}).unwrap();
+            let aligned = align_toy(&config, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
             let aligned_points = sample_toy_model(&config, &aligned.valid(), "aligned", &device).unwrap();
             let r = ToyResult::measure(&config, &reference, &behavior_points, &aligned_points);
             println!(

@@ -14,7 +14,7 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 use eda_align::toy_pipeline::{align_toy, pretrain_toy_behavior, sample_toy_model, toy_alignment_set, toy_dataset, toy_reference, ToyConfig, ToyResult};
-use eda_models::{checkpoint, Bdm};
+use eda_models::{checkpoint, Bdm, TrainingCheckpoint};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
@@ -39,10 +39,11 @@ impl Curve {
         let mut window = Vec::with_capacity(every);
         move |event| match event {
             Some((step, loss)) => {
+                // Windows end at multiples of `every`, so a resumed stage's curve lines up.
                 window.push(loss);
-                if window.len() == every {
+                if (step + 1) % every == 0 {
                     curve.steps.push(step + 1);
-                    curve.values.push(window.iter().sum::<f64>() / every as f64);
+                    curve.values.push(window.iter().sum::<f64>() / window.len() as f64);
                     window.clear();
                 }
                 None
@@ -208,7 +209,13 @@ struct TrainingStage<'a> {
 
 impl TrainingStage<'_> {
     /// Trains with `train` (which reports each step's loss) unless cached; true if it trained.
-    fn run(&self, label: String, steps: usize, curve_every: usize, train: impl FnOnce(&mut dyn FnMut(usize, f64)) -> Result<Bdm, String>) -> Result<bool, ExperimentError> {
+    fn run(
+        &self,
+        label: String,
+        steps: usize,
+        curve_every: usize,
+        train: impl FnOnce(&TrainingCheckpoint, &mut dyn FnMut(usize, f64)) -> Result<Bdm, String>,
+    ) -> Result<bool, ExperimentError> {
         let done = self.cache.path(self.name, self.key, "json");
         let model_path = self.cache.path(self.name, self.key, "ckpt");
         if done.exists() && model_path.exists() {
@@ -225,7 +232,9 @@ impl TrainingStage<'_> {
                 bar.set_message(format!("{loss:.4}"));
             }
         };
-        let model = train(&mut on_step).map_err(|e| stage_failed(self.name, self.run, e))?;
+        // In-stage state every ~10 % of the steps: a kill loses at most that much work.
+        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every: (steps / 10).max(1) };
+        let model = train(&checkpoint, &mut on_step).map_err(|e| stage_failed(self.name, self.run, e))?;
         bar.finish_and_clear();
         checkpoint::save(&model.valid(), &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
         write_json(&done, &record(None).expect("the curve"))?;
@@ -264,8 +273,8 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     parallel(&todo, options.workers, |(run, keys)| {
         let c = &run.toy;
         let stage = TrainingStage { cache: &cache, log, name: "behavior", key: &keys.behavior, run: &run.id };
-        let trained = stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |on_step| {
-            pretrain_toy_behavior(c, &toy_dataset(c), &train_device, on_step).map_err(|e| e.to_string())
+        let trained = stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |checkpoint, on_step| {
+            pretrain_toy_behavior(c, &toy_dataset(c), &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
         })?;
         computed.fetch_add(trained as usize, Ordering::SeqCst);
         Ok(())
@@ -278,10 +287,10 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     parallel(&todo, options.workers, |(run, keys)| {
         let c = &run.toy;
         let stage = TrainingStage { cache: &cache, log, name: "aligned", key: &keys.aligned, run: &run.id };
-        let trained = stage.run(format!("{} align beta={}", c.task, c.align.beta), c.align.steps, 20, |on_step| {
+        let trained = stage.run(format!("{} align beta={}", c.task, c.align.beta), c.align.steps, 20, |checkpoint, on_step| {
             let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| e.to_string())?;
             let set = toy_alignment_set(c).map_err(|e| e.to_string())?;
-            align_toy(c, behavior, &set, &train_device, on_step).map_err(|e| e.to_string())
+            align_toy(c, behavior, &set, &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
         })?;
         computed.fetch_add(trained as usize, Ordering::SeqCst);
         Ok(())

@@ -119,28 +119,33 @@ fn a_beta_sweep_trains_the_behavior_model_once_and_a_rerun_reuses_everything() {
     assert_eq!(std::fs::read_to_string(dir.join("out/report/table.md")).unwrap(), table);
 }
 
-fn has_artifact(out: &Path, prefix: &str) -> bool {
+fn has_file(out: &Path, prefix: &str, suffix: &str) -> bool {
     std::fs::read_dir(out.join("cache"))
-        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(prefix) && e.file_name().to_string_lossy().ends_with(".json")))
+        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(prefix) && e.file_name().to_string_lossy().ends_with(suffix)))
         .unwrap_or(false)
 }
 
-/// Starts `eda run` and kills it `delay` after the stage artifact `wait_for` appears (or after
-/// `delay` from the start).
-fn run_and_kill(config: &Path, out: &Path, wait_for: Option<&str>, delay: Duration) {
+/// A finished stage leaves `<stage>-<key>.json`; a stage in progress `<stage>-<key>.partial`.
+fn finished(out: &Path, stage: &str) -> bool {
+    has_file(out, stage, ".json")
+}
+
+fn in_progress(out: &Path, stage: &str) -> bool {
+    has_file(out, stage, ".partial")
+}
+
+/// Starts `eda run` and kills it (SIGKILL) as soon as `stage` has saved in-stage state.
+fn kill_during(config: &Path, out: &Path, stage: &str) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
         .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", out.join("report").to_str().unwrap(), "--workers", "1"])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let start = Instant::now();
-    if let Some(prefix) = wait_for {
-        while !has_artifact(out, prefix) {
-            assert!(start.elapsed() < Duration::from_secs(120), "stage never finished");
-            std::thread::sleep(Duration::from_millis(20));
-        }
+    while !in_progress(out, stage) {
+        assert!(start.elapsed() < Duration::from_secs(120), "{stage} never saved its state");
+        std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(delay);
     let _ = child.kill();
     let _ = child.wait();
 }
@@ -154,15 +159,17 @@ fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
     assert!(whole.status.success(), "{}", stderr(&whole));
     let expected = std::fs::read_to_string(dir.join("whole/report/summary.csv")).unwrap();
 
-    // Killed during behavior pretraining, then during alignment; each rerun picks up the rest.
+    // Killed during behavior pretraining, then during alignment; each rerun continues from the
+    // last in-stage state.
     let out = dir.join("killed");
-    run_and_kill(&config, &out, None, Duration::from_millis(500));
-    assert!(!has_artifact(&out, "behavior-"), "the first kill came after pretraining");
-    run_and_kill(&config, &out, Some("behavior-"), Duration::from_millis(200));
-    assert!(has_artifact(&out, "behavior-") && !has_artifact(&out, "aligned-"), "the second kill missed alignment");
+    kill_during(&config, &out, "behavior-");
+    assert!(!finished(&out, "behavior-"), "the first kill came after pretraining");
+    kill_during(&config, &out, "aligned-");
+    assert!(finished(&out, "behavior-") && !finished(&out, "aligned-"), "the second kill missed alignment");
     let finish = run(&config, &dir, "killed");
     assert!(finish.status.success(), "{}", stderr(&finish));
     let log = stderr(&finish);
     assert!(log.contains("behavior: cached"), "{log}");
+    assert!(!in_progress(&out, "aligned-"), "the state file outlived its stage");
     assert_eq!(std::fs::read_to_string(out.join("report/summary.csv")).unwrap(), expected);
 }

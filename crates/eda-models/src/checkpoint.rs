@@ -67,8 +67,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
     result.map_err(io)
 }
 
-/// Saves `model` to `path` (atomically).
-pub fn save<M: Checkpointable>(model: &M, path: &Path) -> Result<(), ModelError> {
+/// The bytes of a checkpoint of `model`; `path` only names errors.
+pub fn encode<M: Checkpointable>(model: &M, path: &Path) -> Result<Vec<u8>, ModelError> {
     let fail = |why: String| ModelError::Checkpoint { path: path.to_path_buf(), why };
     let payload = model.clone().into_record().into_bytes().map_err(|e| fail(format!("cannot encode parameters: {e}")))?;
     let payload: &[u8] = &payload;
@@ -85,13 +85,23 @@ pub fn save<M: Checkpointable>(model: &M, path: &Path) -> Result<(), ModelError>
     bytes.extend_from_slice(&(header.len() as u32).to_le_bytes());
     bytes.extend_from_slice(&header);
     bytes.extend_from_slice(payload);
-    write_atomic(path, &bytes)
+    Ok(bytes)
+}
+
+/// Saves `model` to `path` (atomically).
+pub fn save<M: Checkpointable>(model: &M, path: &Path) -> Result<(), ModelError> {
+    write_atomic(path, &encode(model, path)?)
 }
 
 /// Loads a model of type `M` from `path` onto `device`.
 pub fn load<M: Checkpointable>(path: &Path, device: &Device) -> Result<M, ModelError> {
-    let fail = |why: String| ModelError::Checkpoint { path: path.to_path_buf(), why };
     let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+    decode(&bytes, path, device)
+}
+
+/// Decodes checkpoint `bytes` (read from `path`, which names errors) onto `device`.
+pub fn decode<M: Checkpointable>(bytes: &[u8], path: &Path, device: &Device) -> Result<M, ModelError> {
+    let fail = |why: String| ModelError::Checkpoint { path: path.to_path_buf(), why };
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(fail("not an EDA checkpoint (bad magic bytes)".into()));
     }

@@ -33,6 +33,7 @@ mod policy_input;
 mod pretrain;
 mod schedule;
 mod time_embedding;
+mod training_state;
 mod trunk;
 
 pub use adam::Adam;
@@ -50,3 +51,4 @@ pub use noise_predictor::NoisePredictor;
 pub use noising::{standard_normal, NoisedBatch, T_MIN};
 pub use pretrain::{pretrain, BehaviorData, DenoisingModel, LearningRateDecay, PretrainConfig};
 pub use schedule::VpSchedule;
+pub use training_state::{load_training_state, save_training_state, TrainingCheckpoint, TrainingState};

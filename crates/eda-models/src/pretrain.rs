@@ -9,6 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::adam::Adam;
+use crate::checkpoint::Checkpointable;
+use crate::training_state::{load_training_state, save_training_state, TrainingCheckpoint};
 use crate::bdm::Bdm;
 use crate::eps_net::EpsNet;
 use crate::noising::NoisedBatch;
@@ -144,13 +146,17 @@ denoising_model!(Bdm);
 denoising_model!(EpsNet);
 
 /// Trains `model` (on an autodiff `device`) for `config.steps` steps; calls `on_step(step, loss)`
-/// after each. Minibatch order, noise, times and dropout all come from `seed`.
-pub fn pretrain<M: DenoisingModel>(
-    mut model: M,
+/// after each. Minibatch order, noise, times and dropout all come from `seed`. With a
+/// `checkpoint`, the state is saved every `checkpoint.every` steps and a run that finds a saved
+/// state continues from it (the minibatch order is replayed), ending with the same weights as an
+/// uninterrupted run; the file is removed at the end.
+pub fn pretrain<M: DenoisingModel + Checkpointable>(
+    model: M,
     data: BehaviorData<'_>,
     config: &PretrainConfig,
     seed: u64,
     device: &Device,
+    checkpoint: Option<&TrainingCheckpoint>,
     mut on_step: impl FnMut(usize, f64),
 ) -> Result<M, ModelError> {
     config.validate()?;
@@ -165,9 +171,18 @@ pub fn pretrain<M: DenoisingModel>(
     }
     let schedule = model.schedule();
     let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
-    let mut adam = Adam::new(config.learning_rate);
-    for step in 0..config.steps {
+    let resumed = match checkpoint {
+        Some(c) => load_training_state::<M>(&c.path, device, config.learning_rate)?,
+        None => None,
+    };
+    let (mut model, mut adam, start, mut rng) = match resumed {
+        Some(state) => (state.model, state.adam, state.step, state.rng),
+        None => (model, Adam::new(config.learning_rate), 0, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1))),
+    };
+    for _ in 0..start {
+        sampler.next_batch();
+    }
+    for step in start..config.steps {
         adam.set_learning_rate(config.learning_rate_at(step));
         let rows = sampler.next_batch();
         let batch_size = rows.len();
@@ -179,6 +194,12 @@ pub fn pretrain<M: DenoisingModel>(
         let (next, value) = adam.step(model, loss)?;
         model = next;
         on_step(step, value);
+        if let Some(c) = checkpoint.filter(|c| c.every > 0 && (step + 1) % c.every == 0 && step + 1 < config.steps) {
+            save_training_state(&c.path, &model, &adam, step + 1, &rng)?;
+        }
+    }
+    if let Some(c) = checkpoint {
+        let _ = std::fs::remove_file(&c.path);
     }
     Ok(model)
 }
