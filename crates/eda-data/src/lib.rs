@@ -5,6 +5,9 @@
 //! metrics compared across implementations (the fixed 901-bin histogram, its TV and noise
 //! floor, mean energies), and the epoch sampler that training loops draw minibatches from.
 //!
+//! It also holds the columnar `Transitions` set (Arrow arrays, Parquet files) that datasets
+//! are stored in, validated on every construction and load.
+//!
 //! It does not own models, critics or training loops; it has no deep-learning dependency.
 
 mod epoch_sampler;
@@ -13,6 +16,7 @@ mod grid_histogram;
 mod nearest_energy;
 mod toy_reference;
 mod toy_task;
+mod transitions;
 
 pub use epoch_sampler::{gather_rows, EpochSampler};
 pub use error::DataError;
@@ -20,3 +24,4 @@ pub use grid_histogram::{grid_bin, GridHistogram, GRID_BINS, GRID_HALF_WIDTH, HI
 pub use nearest_energy::NearestEnergy;
 pub use toy_reference::{Reweighting, ToyReference, EVALUATION_SIZE, REFERENCE_SIZE};
 pub use toy_task::{eight_gaussians_center, ToySamples, ToyTask};
+pub use transitions::{TransitionColumns, Transitions, TransitionsMeta, META_KEY};

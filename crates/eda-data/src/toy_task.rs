@@ -63,6 +63,23 @@ impl ToySamples {
         self.energies.iter().map(|&e| e as f64).sum::<f64>() / self.len() as f64
     }
 
+    /// The draw as a bandit dataset: one-step episodes with a constant one-value observation
+    /// (TOY.md: "use an empty or constant state"), the energy as reward, every step terminal.
+    pub fn to_transitions(&self, task: ToyTask, seed: u64) -> Result<crate::Transitions, DataError> {
+        let n = self.len();
+        let meta = crate::TransitionsMeta { environment: format!("toy/{task}"), source: "generator".into(), seed, observation_dim: 1, action_dim: 2 };
+        let columns = crate::TransitionColumns {
+            observations: vec![0.0; n],
+            actions: self.points.clone(),
+            next_observations: vec![0.0; n],
+            rewards: self.energies.clone(),
+            terminals: vec![true; n],
+            timeouts: vec![false; n],
+            episode_ids: (0..n as u64).collect(),
+        };
+        crate::Transitions::new(meta, columns, &format!("toy/{task} draw"))
+    }
+
     fn with_capacity(n: usize) -> Self {
         Self { points: Vec::with_capacity(2 * n), energies: Vec::with_capacity(n) }
     }
