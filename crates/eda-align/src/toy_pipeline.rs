@@ -4,7 +4,7 @@
 
 use burn::module::Module;
 use burn::tensor::Device;
-use eda_data::{GridHistogram, Reweighting, ToyReference, ToySamples, ToyTask, EVALUATION_SIZE, REFERENCE_SIZE};
+use eda_data::{Transitions, GridHistogram, Reweighting, ToyReference, ToySamples, ToyTask, EVALUATION_SIZE, REFERENCE_SIZE};
 use eda_models::{pretrain, ModelError, TrainingCheckpoint, BehaviorData, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig, StepSpacing, VpSchedule};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -20,6 +20,9 @@ use crate::AlignError;
 pub struct ToyConfig {
     /// The bandit task.
     pub task: ToyTask,
+    /// A toy dataset file (Parquet `Transitions`, e.g. from `eda data toy`) to pretrain on
+    /// instead of a fresh generator draw; `dataset_size` is then ignored.
+    pub dataset: Option<std::path::PathBuf>,
     /// Behavior samples drawn for pretraining before `data_fraction` is applied.
     pub dataset_size: usize,
     /// The share of the dataset the behavior model is trained on, in (0, 1].
@@ -60,6 +63,7 @@ impl Default for ToyConfig {
     fn default() -> Self {
         Self {
             task: ToyTask::EightGaussians,
+            dataset: None,
             dataset_size: 1_000_000,
             data_fraction: 1.0,
             net: toy_net(),
@@ -134,15 +138,27 @@ pub fn stage_seed(seed: u64, stage: &str) -> u64 {
     stage.bytes().fold(seed ^ 0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
-/// Stage 1: the behavior dataset. The generator's draws are in random order, so the first
-/// `fraction` of one seed's draw is a nested subset: 1 % sits inside 10 %.
-pub fn toy_dataset(config: &ToyConfig) -> ToySamples {
-    let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(config.seed, "dataset"));
-    let mut samples = config.task.sample(config.dataset_size, &mut rng);
-    let rows = config.training_rows();
+/// Stage 1: the behavior dataset, from `config.dataset` or a generator draw, cut to its first
+/// `data_fraction`. A draw's order is random, so the first 1 % of one seed's draw sits inside
+/// its first 10 %: the subsets are nested.
+pub fn toy_dataset(config: &ToyConfig) -> Result<ToySamples, AlignError> {
+    let mut samples = match &config.dataset {
+        Some(path) => {
+            let set = Transitions::read_parquet(path)?;
+            let expected = format!("toy/{}", config.task);
+            if set.meta().environment != expected || set.meta().action_dim != 2 {
+                return Err(AlignError::Invalid {
+                    what: format!("{}: the dataset is for `{}` with |A| = {}, the run is {expected} with |A| = 2", path.display(), set.meta().environment, set.meta().action_dim),
+                });
+            }
+            ToySamples { points: set.actions().to_vec(), energies: set.rewards().to_vec() }
+        }
+        None => config.task.sample(config.dataset_size, &mut ChaCha8Rng::seed_from_u64(stage_seed(config.seed, "dataset"))),
+    };
+    let rows = ((samples.len() as f64 * config.data_fraction).round() as usize).max(1);
     samples.points.truncate(2 * rows);
     samples.energies.truncate(rows);
-    samples
+    Ok(samples)
 }
 
 /// Stage 2: behavior pretraining on the dataset (an autodiff `device`).
@@ -274,7 +290,7 @@ pub struct ToyOutcome {
 pub fn run_toy(config: &ToyConfig, device: &Device) -> Result<ToyOutcome, AlignError> {
     config.validate()?;
     let train_device = device.clone().autodiff();
-    let data = toy_dataset(config);
+    let data = toy_dataset(config)?;
     let behavior = pretrain_toy_behavior(config, &data, &train_device, None, |_, _| {})?;
     let set = toy_alignment_set(config)?;
     let aligned = align_toy(config, behavior.clone(), &set, &train_device, None, |_, _| {})?;

@@ -80,7 +80,7 @@ fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
     println!("| task | beta | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy behavior / aligned / target | gap closed |");
     for task in [ToyTask::Moons, ToyTask::TwoSpirals] {
         let config = test_config(task);
-        let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config), &train, None, |_, _| {}).unwrap();
+        let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config).unwrap(), &train, None, |_, _| {}).unwrap();
         let behavior_points = sample_toy_model(&config, &behavior.valid(), "behavior", &device).unwrap();
         let reference = toy_reference(&config).unwrap();
         let set = toy_alignment_set(&config).unwrap();
@@ -105,7 +105,7 @@ fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
     // The metric itself: the behavior data scores exactly its own mean energy.
     let config = test_config(ToyTask::Moons);
     let reference = toy_reference(&config).unwrap();
-    let data = toy_dataset(&config);
+    let data = toy_dataset(&config).unwrap();
     let m = measure(&reference, None, &data.points[..60_000], 0);
     assert!((m.mean_energy - m.target_mean_energy).abs() < 0.01);
 }

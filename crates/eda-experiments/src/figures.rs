@@ -150,6 +150,14 @@ impl Staged {
     }
 }
 
+/// The finite minimum and maximum of `values`, `(0, 1)` when there are none (a chart's range
+/// must be finite and non-empty; plotters does not return on an infinite one).
+fn finite_range(values: &[f64]) -> (f64, f64) {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if lo.is_finite() && hi.is_finite() { (lo, if hi > lo { hi } else { lo + 1.0 }) } else { (0.0, 1.0) }
+}
+
 /// One line of an ablation chart: (x, mean, std) per swept value.
 type Series = Vec<(f64, f64, f64)>;
 
@@ -194,9 +202,11 @@ fn draw_ablation<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, axis: &str, r
     for (area, (metric, label)) in halves.iter().zip([("aligned_tv_target", "aligned TV to target"), ("gap_closed", "mean-energy gap closed")]) {
         let series = ablation_series(records, axis, metric);
         let xs: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().map(|p| p.0)).collect();
-        let (lo, hi) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        let (lo, hi) = finite_range(&xs);
+        let (lo, hi) = if lo > 0.0 { (lo, hi) } else { (1e-3, 1.0) };
         let ys: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
-        let (ylo, yhi) = (ys.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0), ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).max(0.1) * 1.1);
+        let (ylo, yhi) = finite_range(&ys);
+        let (ylo, yhi) = (ylo.min(0.0), yhi.max(0.1) * 1.1);
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(40)
@@ -245,7 +255,7 @@ fn draw_curves<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, records: &[RunR
         let curves: Vec<(ToyTask, &crate::toy_runner::Curve)> = firsts.values().map(|r| (r.config.task, pick(r))).collect();
         let max_step = curves.iter().flat_map(|(_, c)| c.steps.last().copied()).max().unwrap_or(1) as f64;
         let values: Vec<f64> = curves.iter().flat_map(|(_, c)| c.values.iter().copied()).collect();
-        let (lo, hi) = (values.iter().cloned().fold(f64::INFINITY, f64::min), values.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        let (lo, hi) = finite_range(&values);
         let pad = ((hi - lo) * 0.05).max(1e-3);
         let mut chart = ChartBuilder::on(area)
             .margin(12)

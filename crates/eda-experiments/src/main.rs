@@ -49,8 +49,37 @@ enum Command {
         /// The run folder (the `--out` of `eda run`), e.g. runs/toy-quickstart.
         out: PathBuf,
     },
+    /// Make or look at datasets.
+    Data {
+        #[command(subcommand)]
+        command: DataCommand,
+    },
     /// Print the speed table of models and alignment (one run, this machine).
     Bench,
+}
+
+#[derive(Subcommand)]
+enum DataCommand {
+    /// Draw a toy bandit dataset (TOY.md) and store it as Parquet transitions.
+    Toy {
+        /// swissroll, 8gaussians, moons, rings, checkerboard or 2spirals.
+        #[arg(long)]
+        task: String,
+        /// Number of samples.
+        #[arg(long, default_value_t = 1_000_000)]
+        size: usize,
+        /// Seed of the draw.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The Parquet file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print a transitions file's metadata and column statistics.
+    Inspect {
+        /// A Parquet transitions file.
+        file: PathBuf,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), ExperimentError> {
@@ -101,6 +130,22 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             }
             Ok(())
         }
+        Command::Data { command: DataCommand::Toy { task, size, seed, out } } => {
+            let task: eda_data::ToyTask = task.parse().map_err(|e: eda_data::DataError| ExperimentError::Config { file: "--task".into(), key: "task".into(), why: e.to_string() })?;
+            if size == 0 {
+                return Err(ExperimentError::Config { file: "--size".into(), key: "size".into(), why: "must be at least 1".into() });
+            }
+            let samples = task.sample(size, &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed));
+            let set = samples.to_transitions(task, seed).map_err(|e| ExperimentError::io(&out, e))?;
+            set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
+            eprintln!("wrote {size} {task} transitions to {}", out.display());
+            Ok(())
+        }
+        Command::Data { command: DataCommand::Inspect { file } } => {
+            let set = eda_data::Transitions::read_parquet(&file).map_err(|e| ExperimentError::Stage { stage: "inspect".into(), why: e.to_string() })?;
+            print!("{}", inspect(&set));
+            Ok(())
+        }
         Command::Bench => {
             let device = burn::tensor::Device::flex();
             let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
@@ -111,6 +156,35 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
     }
+}
+
+/// Metadata, counts and per-column statistics of a transitions set.
+fn inspect(set: &eda_data::Transitions) -> String {
+    let m = set.meta();
+    let mut out = format!(
+        "environment {}, source {}, seed {}, |S| = {}, |A| = {}\n{} transitions, {} episodes, {} terminal, {} timeouts\n",
+        m.environment,
+        m.source,
+        m.seed,
+        m.observation_dim,
+        m.action_dim,
+        set.len(),
+        set.episode_ids().iter().collect::<std::collections::BTreeSet<_>>().len(),
+        set.terminals().iter().filter(|&&t| t).count(),
+        set.timeouts().iter().filter(|&&t| t).count(),
+    );
+    out.push_str("| column | dim | mean | std | min | max |\n|---|---:|---:|---:|---:|---:|\n");
+    for (name, values, width) in [("observations", set.observations(), m.observation_dim), ("actions", set.actions(), m.action_dim), ("rewards", set.rewards(), 1)] {
+        for d in 0..width {
+            let column: Vec<f64> = values.iter().skip(d).step_by(width).map(|&v| v as f64).collect();
+            let n = column.len() as f64;
+            let mean = column.iter().sum::<f64>() / n;
+            let std = (column.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+            let (lo, hi) = column.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            out.push_str(&format!("| {name} | {d} | {mean:.4} | {std:.4} | {lo:.4} | {hi:.4} |\n"));
+        }
+    }
+    out
 }
 
 fn main() -> ExitCode {

@@ -19,6 +19,8 @@ pub struct RunSpec {
     pub toy: ToyConfig,
     /// The swept fields and this run's values.
     pub swept: BTreeMap<String, Value>,
+    /// FNV-1a of the dataset file's bytes, when the run trains on one.
+    pub dataset_digest: Option<String>,
 }
 
 /// Writes `value` at the dotted `path` of a mapping, creating mappings on the way.
@@ -74,7 +76,18 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                 }
                 set_path(&mut toy, "task", Value::String(task.name().into())).expect("toy is a mapping");
                 set_path(&mut toy, "seed", Value::Number(seed.into())).expect("toy is a mapping");
-                let toy: ToyConfig = typed(file, "toy", toy).map_err(|e| mention_sweep(e, combo))?;
+                let mut toy: ToyConfig = typed(file, "toy", toy).map_err(|e| mention_sweep(e, combo))?;
+                let dataset_digest = match &toy.dataset {
+                    Some(path) => {
+                        // Relative to the experiment file, like includes.
+                        let resolved = file.parent().unwrap_or(std::path::Path::new(".")).join(path);
+                        let bytes = std::fs::read(&resolved)
+                            .map_err(|e| mention_sweep(config_error(file, "toy.dataset", format!("cannot read {}: {e}", resolved.display())), combo))?;
+                        toy.dataset = Some(resolved);
+                        Some(format!("{:016x}", bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))))
+                    }
+                    None => None,
+                };
                 toy.validate().map_err(|e| match e {
                     AlignError::Config { field, why } => mention_sweep(config_error(file, format!("toy.{field}"), why), combo),
                     other => config_error(file, "toy", other.to_string()),
@@ -83,7 +96,7 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                 for (key, value) in combo {
                     id.push_str(&format!("-{}={}", key.rsplit('.').next().unwrap_or(key), short(value)));
                 }
-                runs.push(RunSpec { id, toy, swept: combo.clone() });
+                runs.push(RunSpec { id, toy, swept: combo.clone(), dataset_digest });
             }
         }
     }

@@ -69,10 +69,15 @@ pub struct RunKeys {
 }
 
 impl RunKeys {
-    /// The keys of `config`, each over exactly the fields its stage reads.
-    pub fn of(config: &ToyConfig) -> Self {
+    /// The keys of `config`, each over exactly the fields its stage reads;
+    /// `dataset_digest` stands for the content of `config.dataset`, when there is one.
+    pub fn of(config: &ToyConfig, dataset_digest: Option<&str>) -> Self {
         let c = config;
-        let behavior = stage_key("behavior", &(c.task, c.dataset_size, c.data_fraction, &c.net, &c.pretrain, c.seed));
+        let data = match dataset_digest {
+            Some(digest) => format!("file:{digest}"),
+            None => format!("generator:{}", c.dataset_size),
+        };
+        let behavior = stage_key("behavior", &(c.task, data, c.data_fraction, &c.net, &c.pretrain, c.seed));
         let aligned = stage_key("aligned", &(&behavior, c.alignment_groups, c.k, &c.align));
         let behavior_samples = stage_key("samples", &(&behavior, &c.sampler, c.eval_samples));
         let aligned_samples = stage_key("samples", &(&aligned, &c.sampler, c.eval_samples));
@@ -246,7 +251,7 @@ impl TrainingStage<'_> {
 /// Runs every stage of `runs`, caching under `options.out`; returns the records and counts.
 pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> Result<(Vec<RunRecord>, StageCounts), ExperimentError> {
     let cache = ArtifactCache::new(&options.out);
-    let runs: Vec<(RunSpec, RunKeys)> = runs.iter().map(|r| (r.clone(), RunKeys::of(&r.toy))).collect();
+    let runs: Vec<(RunSpec, RunKeys)> = runs.iter().map(|r| (r.clone(), RunKeys::of(&r.toy, r.dataset_digest.as_deref()))).collect();
     let mut counts = StageCounts::default();
     if options.dry_run {
         for (run, keys) in &runs {
@@ -274,7 +279,8 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
         let c = &run.toy;
         let stage = TrainingStage { cache: &cache, log, name: "behavior", key: &keys.behavior, run: &run.id };
         let trained = stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |checkpoint, on_step| {
-            pretrain_toy_behavior(c, &toy_dataset(c), &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
+            let data = toy_dataset(c).map_err(|e| e.to_string())?;
+            pretrain_toy_behavior(c, &data, &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
         })?;
         computed.fetch_add(trained as usize, Ordering::SeqCst);
         Ok(())

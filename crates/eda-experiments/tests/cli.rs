@@ -61,6 +61,7 @@ fn malformed_configs_fail_with_file_key_and_exit_code_2() {
         ("negative_swept_beta", "name: x\nsweep:\n  align.beta: [0.3, -0.1]\n", "sweep.align.beta", "must be a positive number"),
         ("unknown_task", "name: x\ntasks: [spiral]\n", "tasks[0]", "unknown variant `spiral`"),
         ("missing_include", "include: nowhere.yaml\nname: x\n", "include", "nowhere.yaml: no such file"),
+        ("missing_dataset", "name: x\ntoy:\n  dataset: nowhere.parquet\n", "toy.dataset", "nowhere.parquet: No such file"),
         ("top_level_typo", "name: x\nseed: [1]\n", "seed", "unknown field `seed`"),
     ];
     for (name, body, key, why) in cases {
@@ -84,6 +85,28 @@ fn includes_merge_and_the_including_file_wins() {
     let output = eda(&["run", path.to_str().unwrap(), "--dry-run", "--out", dir.join("out").to_str().unwrap()]);
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(stderr(&output).contains("moons-seed0"));
+}
+
+#[test]
+fn a_run_trains_on_a_dataset_file_made_by_eda_data_and_refuses_one_for_another_task() {
+    let dir = scratch("dataset");
+    let file = dir.join("moons.parquet");
+    let made = eda(&["data", "toy", "--task", "moons", "--size", "4000", "--seed", "3", "--out", file.to_str().unwrap()]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let inspected = eda(&["data", "inspect", file.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&inspected.stdout);
+    assert!(text.contains("environment toy/moons") && text.contains("4000 transitions"), "{text}");
+
+    let body = format!("name: from-file\ntasks: [moons]\n{}\n  dataset: moons.parquet\nreport: {{toy_grid: false}}\n", tiny(30, 10).trim_end());
+    let config = write_config(&dir, "from_file", &body);
+    let output = run(&config, &dir, "out");
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let wrong = write_config(&dir, "wrong_task", &body.replace("tasks: [moons]", "tasks: [rings]"));
+    let output = run(&wrong, &dir, "wrong");
+    let message = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert!(message.contains("the dataset is for `toy/moons`"), "{message}");
 }
 
 fn counts(out: &Path) -> serde_json::Value {
