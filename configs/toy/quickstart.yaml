@@ -3,3 +3,6 @@
 include: base.yaml
 name: toy-quickstart
 seeds: [0]
+toy:
+  # 100 steps fewer than base.yaml keeps the run under 3 minutes on two cores.
+  pretrain: {steps: 1500}
