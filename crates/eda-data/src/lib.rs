@@ -10,6 +10,7 @@
 //!
 //! It does not own models, critics or training loops; it has no deep-learning dependency.
 
+pub mod benchmark;
 mod epoch_sampler;
 mod error;
 mod grid_histogram;

@@ -153,6 +153,12 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let mut rows = eda_models::benchmark::reference_table(&device);
             rows.extend(eda_align::benchmark::reference_table(&device));
             print!("{}", eda_models::benchmark::markdown(&rows));
+            let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;
+            println!("\n| data path | s | rate |\n|---|---:|---:|");
+            for row in data {
+                let rate = row.rate.map(|(v, unit)| format!("{v:.0} {unit}")).unwrap_or_default();
+                println!("| {} | {:.3} | {rate} |", row.name, row.seconds);
+            }
             Ok(())
         }
     }
