@@ -118,12 +118,23 @@ fn cell(values: &[f64]) -> String {
     if values.len() > 1 { format!("{mean:.3} ± {std:.3}") } else { format!("{mean:.3}") }
 }
 
-/// Groups runs that differ only in their seed: (task, swept label) -> records.
+/// Groups runs that differ only in their seed: (task order, sort key of the swept values) ->
+/// records, in task then value order.
 pub fn group_by_setting(records: &[RunRecord]) -> BTreeMap<(usize, String), Vec<&RunRecord>> {
     let mut groups: BTreeMap<(usize, String), Vec<&RunRecord>> = BTreeMap::new();
     for record in records {
         let task_order = eda_data::ToyTask::ALL.iter().position(|t| *t == record.config.task).unwrap_or(usize::MAX);
-        groups.entry((task_order, swept_label(record))).or_default().push(record);
+        // Numbers sort by value (k = 2 before k = 16), everything else by text.
+        let sort_key: String = record
+            .swept
+            .iter()
+            .map(|(k, v)| match v.as_f64() {
+                Some(x) => format!("{k}={:+030.12}", x),
+                None => format!("{k}={}", serde_yaml::to_string(v).unwrap_or_default().trim()),
+            })
+            .collect::<Vec<_>>()
+            .join(",");
+        groups.entry((task_order, sort_key)).or_default().push(record);
     }
     groups
 }
@@ -141,7 +152,8 @@ pub fn toy_table(title: &str, records: &[RunRecord]) -> String {
     }
     out.push_str("| task | setting | seeds | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy: data / behavior / aligned / target | gap closed |\n");
     out.push_str("|---|---|---|---|---|---|---|---|\n");
-    for ((_, setting), group) in group_by_setting(records) {
+    for group in group_by_setting(records).into_values() {
+        let setting = swept_label(group[0]);
         let column = |name: &str| -> Vec<f64> {
             group.iter().map(|r| summary_values(r).into_iter().find(|(n, _)| *n == name).map(|(_, v)| v).unwrap()).collect()
         };
