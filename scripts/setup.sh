@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Project setup, run by both README commands. Idempotent and quick when already done.
-# Needs: a Rust toolchain (burn's Flex backend is pure Rust) and a TrueType font for the
-# figures' text (Debian's fonts-dejavu-core, installed here when missing). Later stages
-# (MuJoCo, HDF5) add their installs here, into the git-ignored .deps/ folder.
+# Needs: a Rust toolchain (burn's Flex backend is pure Rust), a TrueType font for the figures'
+# text and libhdf5 for the importers (both Debian packages, installed here when missing).
+# MuJoCo will add its install here, into the git-ignored .deps/ folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if ! command -v cargo >/dev/null 2>&1; then
@@ -10,13 +10,19 @@ if ! command -v cargo >/dev/null 2>&1; then
     exit 1
 fi
 mkdir -p .deps
+# Debian packages: a font for the figures' text, libhdf5 (+ pkg-config to find it) for the
+# D4RL/Minari importers. Installed only when missing; apt-get update runs once.
 font=/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf
-if [ ! -f "$font" ]; then
-    echo "setup: installing fonts-dejavu-core (figure labels need $font)" >&2
-    if command -v apt-get >/dev/null 2>&1; then
-        sudo_cmd=""
-        [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
-        $sudo_cmd apt-get update -qq && $sudo_cmd apt-get install -y -qq fonts-dejavu-core >/dev/null
+missing=()
+[ -f "$font" ] || missing+=(fonts-dejavu-core)
+command -v pkg-config >/dev/null 2>&1 || missing+=(pkg-config)
+{ command -v pkg-config >/dev/null 2>&1 && pkg-config --exists hdf5; } || missing+=(libhdf5-dev)
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]}" >&2
+    sudo_cmd=""
+    [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+    if ! { $sudo_cmd apt-get update -qq && $sudo_cmd apt-get install -y -qq "${missing[@]}" >/dev/null; }; then
+        echo "setup: could not install ${missing[*]}; install them by hand (Debian names)" >&2
+        exit 1
     fi
-    [ -f "$font" ] || { echo "setup: could not install $font; install fonts-dejavu-core by hand" >&2; exit 1; }
 fi

@@ -11,15 +11,25 @@
 //! It does not own models, critics or training loops; it has no deep-learning dependency.
 
 pub mod benchmark;
+#[cfg(feature = "hdf5")]
+mod d4rl_import;
 mod epoch_sampler;
 mod error;
 mod grid_histogram;
+#[cfg(feature = "hdf5")]
+mod hdf5_read;
+#[cfg(feature = "hdf5")]
+mod minari_import;
 mod nearest_energy;
 mod preprocessing;
 mod toy_reference;
 mod toy_task;
 mod transitions;
 
+#[cfg(feature = "hdf5")]
+pub use d4rl_import::import_d4rl;
+#[cfg(feature = "hdf5")]
+pub use minari_import::import_minari;
 pub use epoch_sampler::{gather_rows, EpochSampler};
 pub use error::DataError;
 pub use grid_histogram::{grid_bin, GridHistogram, GRID_BINS, GRID_HALF_WIDTH, HISTOGRAM_BINS};

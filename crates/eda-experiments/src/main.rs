@@ -75,6 +75,30 @@ enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Import a D4RL HDF5 file (next observations derived as qlearning_dataset does).
+    #[cfg(feature = "hdf5")]
+    D4rl {
+        /// The .hdf5 file.
+        file: PathBuf,
+        /// Environment name for the metadata, e.g. hopper.
+        #[arg(long)]
+        env: String,
+        /// The Parquet file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Import a Minari HDF5 file (one group per episode).
+    #[cfg(feature = "hdf5")]
+    Minari {
+        /// The .hdf5 file.
+        file: PathBuf,
+        /// Environment name for the metadata, e.g. hopper.
+        #[arg(long)]
+        env: String,
+        /// The Parquet file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print a transitions file's metadata and column statistics.
     Inspect {
         /// A Parquet transitions file.
@@ -139,6 +163,22 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let set = samples.to_transitions(task, seed).map_err(|e| ExperimentError::io(&out, e))?;
             set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
             eprintln!("wrote {size} {task} transitions to {}", out.display());
+            Ok(())
+        }
+        #[cfg(feature = "hdf5")]
+        Command::Data { command: DataCommand::D4rl { file, env, out } } => {
+            let source = format!("d4rl:{}", file.display());
+            let set = eda_data::import_d4rl(&file, &env, &source).map_err(|e| ExperimentError::Stage { stage: "import".into(), why: e.to_string() })?;
+            set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
+            eprintln!("wrote {} transitions to {}", set.len(), out.display());
+            Ok(())
+        }
+        #[cfg(feature = "hdf5")]
+        Command::Data { command: DataCommand::Minari { file, env, out } } => {
+            let source = format!("minari:{}", file.display());
+            let set = eda_data::import_minari(&file, &env, &source).map_err(|e| ExperimentError::Stage { stage: "import".into(), why: e.to_string() })?;
+            set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
+            eprintln!("wrote {} transitions to {}", set.len(), out.display());
             Ok(())
         }
         Command::Data { command: DataCommand::Inspect { file } } => {
