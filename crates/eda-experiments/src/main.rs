@@ -166,21 +166,9 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
         #[cfg(feature = "hdf5")]
-        Command::Data { command: DataCommand::D4rl { file, env, out } } => {
-            let source = format!("d4rl:{}", file.display());
-            let set = eda_data::import_d4rl(&file, &env, &source).map_err(|e| ExperimentError::Stage { stage: "import".into(), why: e.to_string() })?;
-            set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
-            eprintln!("wrote {} transitions to {}", set.len(), out.display());
-            Ok(())
-        }
+        Command::Data { command: DataCommand::D4rl { file, env, out } } => import(&file, &env, &out, "d4rl", eda_data::import_d4rl),
         #[cfg(feature = "hdf5")]
-        Command::Data { command: DataCommand::Minari { file, env, out } } => {
-            let source = format!("minari:{}", file.display());
-            let set = eda_data::import_minari(&file, &env, &source).map_err(|e| ExperimentError::Stage { stage: "import".into(), why: e.to_string() })?;
-            set.write_parquet(&out).map_err(|e| ExperimentError::io(&out, e))?;
-            eprintln!("wrote {} transitions to {}", set.len(), out.display());
-            Ok(())
-        }
+        Command::Data { command: DataCommand::Minari { file, env, out } } => import(&file, &env, &out, "minari", eda_data::import_minari),
         Command::Data { command: DataCommand::Inspect { file } } => {
             let set = eda_data::Transitions::read_parquet(&file).map_err(|e| ExperimentError::Stage { stage: "inspect".into(), why: e.to_string() })?;
             print!("{}", inspect(&set));
@@ -202,6 +190,22 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
     }
+}
+
+/// Imports `file` with `importer` and writes it to `out` as Parquet transitions.
+#[cfg(feature = "hdf5")]
+fn import(
+    file: &std::path::Path,
+    env: &str,
+    out: &std::path::Path,
+    format: &str,
+    importer: fn(&std::path::Path, &str, &str) -> Result<eda_data::Transitions, eda_data::DataError>,
+) -> Result<(), ExperimentError> {
+    let source = format!("{format}:{}", file.display());
+    let set = importer(file, env, &source).map_err(|e| ExperimentError::Stage { stage: "import".into(), why: e.to_string() })?;
+    set.write_parquet(out).map_err(|e| ExperimentError::io(out, e))?;
+    eprintln!("wrote {} transitions to {}", set.len(), out.display());
+    Ok(())
 }
 
 /// Metadata, counts and per-column statistics of a transitions set.
