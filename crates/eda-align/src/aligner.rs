@@ -82,10 +82,7 @@ impl AlignConfig {
     }
 
     fn learning_rate_at(&self, step: usize) -> f64 {
-        match self.decay {
-            LearningRateDecay::Constant => self.learning_rate,
-            LearningRateDecay::Linear => self.learning_rate * (1.0 - step as f64 / self.steps as f64),
-        }
+        self.decay.rate(self.learning_rate, step, self.steps)
     }
 }
 

@@ -11,10 +11,7 @@ use crate::ExperimentError;
 /// FNV-1a over the canonical JSON of `fields`, as 16 hex digits.
 pub fn stage_key(stage: &str, fields: &impl Serialize) -> String {
     let json = serde_json::to_string(fields).expect("stage fields serialise to JSON");
-    let hash = format!("{stage}:{json}")
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3));
-    format!("{hash:016x}")
+    format!("{:016x}", eda_models::checkpoint::fnv1a64(format!("{stage}:{json}").as_bytes()))
 }
 
 /// The cache folder of one experiment output folder.

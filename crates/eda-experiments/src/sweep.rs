@@ -84,7 +84,7 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                         let bytes = std::fs::read(&resolved)
                             .map_err(|e| mention_sweep(config_error(file, "toy.dataset", format!("cannot read {}: {e}", resolved.display())), combo))?;
                         toy.dataset = Some(resolved);
-                        Some(format!("{:016x}", bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))))
+                        Some(format!("{:016x}", eda_models::checkpoint::fnv1a64(&bytes)))
                     }
                     None => None,
                 };

@@ -42,8 +42,9 @@ struct Header {
     payload_fnv1a64: String,
 }
 
-/// FNV-1a, 64 bit: enough to catch truncation and bit rot, no dependency.
-fn fnv1a64(bytes: &[u8]) -> u64 {
+/// FNV-1a, 64 bit: enough to catch truncation and bit rot, no dependency. Also the project's
+/// content hash for cache keys and dataset digests.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 

@@ -26,6 +26,16 @@ pub enum LearningRateDecay {
     Linear,
 }
 
+impl LearningRateDecay {
+    /// The rate at `step` (0-based) of `steps`, starting from `base`.
+    pub fn rate(self, base: f64, step: usize, steps: usize) -> f64 {
+        match self {
+            LearningRateDecay::Constant => base,
+            LearningRateDecay::Linear => base * (1.0 - step as f64 / steps as f64),
+        }
+    }
+}
+
 /// Budget and optimiser of a pretraining run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -64,10 +74,7 @@ impl PretrainConfig {
 
     /// The learning rate at `step` (0-based).
     pub fn learning_rate_at(&self, step: usize) -> f64 {
-        match self.decay {
-            LearningRateDecay::Constant => self.learning_rate,
-            LearningRateDecay::Linear => self.learning_rate * (1.0 - step as f64 / self.steps as f64),
-        }
+        self.decay.rate(self.learning_rate, step, self.steps)
     }
 }
 

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::adam::Adam;
-use crate::checkpoint::{decode, encode, write_atomic, Checkpointable};
+use crate::checkpoint::{decode, encode, fnv1a64, write_atomic, Checkpointable};
 use crate::ModelError;
 
 const MAGIC: &[u8; 8] = b"EDATRAIN";
@@ -40,9 +40,6 @@ struct Header {
     fnv1a64: String,
 }
 
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
-}
 
 fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
