@@ -133,7 +133,8 @@ impl ToyConfig {
     }
 }
 
-/// Independent seeds per stage from one base seed.
+/// Independent seeds per stage from one base seed: FNV-1a over the stage name with the seed
+/// folded into the offset basis (not `fnv1a64`: every committed toy result depends on these).
 pub fn stage_seed(seed: u64, stage: &str) -> u64 {
     stage.bytes().fold(seed ^ 0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
