@@ -9,7 +9,7 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, EpochSampler};
-use eda_models::{load_training_state, save_training_state, standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
+use eda_models::{standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -208,7 +208,7 @@ pub fn align(
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
     let mut start = 0;
-    if let Some(state) = checkpoint.map(|c| load_training_state::<Bdm>(&c.path, device, config.learning_rate)).transpose()?.flatten() {
+    if let Some(state) = checkpoint.map(|c| c.resume::<Bdm>(device, config.learning_rate)).transpose()?.flatten() {
         aligner.policy = state.model;
         aligner.adam = state.adam;
         rng = state.rng;
@@ -221,12 +221,10 @@ pub fn align(
         let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, &mut rng, device);
         let loss = aligner.step(&batch, step)?;
         on_step(step, loss);
-        if let Some(c) = checkpoint.filter(|c| c.every > 0 && (step + 1) % c.every == 0 && step + 1 < config.steps) {
-            save_training_state(&c.path, &aligner.policy, &aligner.adam, step + 1, &rng)?;
+        if let Some(c) = checkpoint {
+            c.save_if_due(step + 1, config.steps, &aligner.policy, &aligner.adam, &rng)?;
         }
     }
-    if let Some(c) = checkpoint {
-        let _ = std::fs::remove_file(&c.path);
-    }
+    checkpoint.inspect(|c| c.finish());
     Ok(aligner.into_policy())
 }

@@ -67,6 +67,7 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
             .collect();
     }
     let mut runs = Vec::new();
+    let mut digests: std::collections::HashMap<std::path::PathBuf, String> = std::collections::HashMap::new();
     for &task in &config.tasks {
         for &seed in seeds {
             for combo in &combinations {
@@ -81,10 +82,20 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                     Some(path) => {
                         // Relative to the experiment file, like includes.
                         let resolved = file.parent().unwrap_or(std::path::Path::new(".")).join(path);
-                        let bytes = std::fs::read(&resolved)
-                            .map_err(|e| mention_sweep(config_error(file, "toy.dataset", format!("cannot read {}: {e}", resolved.display())), combo))?;
+                        // Hash each file once, however many runs share it.
+                        let digest = match digests.get(&resolved) {
+                            Some(digest) => digest.clone(),
+                            None => {
+                                let bytes = std::fs::read(&resolved).map_err(|e| {
+                                    mention_sweep(config_error(file, "toy.dataset", format!("cannot read {}: {e}", resolved.display())), combo)
+                                })?;
+                                let digest = format!("{:016x}", eda_models::checkpoint::fnv1a64(&bytes));
+                                digests.insert(resolved.clone(), digest.clone());
+                                digest
+                            }
+                        };
                         toy.dataset = Some(resolved);
-                        Some(format!("{:016x}", eda_models::checkpoint::fnv1a64(&bytes)))
+                        Some(digest)
                     }
                     None => None,
                 };

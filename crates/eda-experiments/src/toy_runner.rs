@@ -129,6 +129,14 @@ pub struct StageCounts {
     pub stages: BTreeMap<String, (usize, usize)>,
 }
 
+impl StageCounts {
+    /// Records a stage from one flag per artifact: true where it was computed.
+    fn record(&mut self, stage: &str, computed: &[bool]) {
+        let n = computed.iter().filter(|&&c| c).count();
+        self.stages.insert(stage.into(), (n, computed.len() - n));
+    }
+}
+
 /// Logging that goes above the progress bars when they are drawn, to stderr otherwise.
 #[derive(Clone)]
 pub struct Log {
@@ -274,35 +282,28 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
 
     // Stage 1: behavior pretraining, once per distinct behavior key.
     let todo = distinct(&runs, |k| &k.behavior);
-    let computed = AtomicUsize::new(0);
-    parallel(&todo, options.workers, |(run, keys)| {
+    let computed = parallel(&todo, options.workers, |(run, keys)| {
         let c = &run.toy;
         let stage = TrainingStage { cache: &cache, log, name: "behavior", key: &keys.behavior, run: &run.id };
-        let trained = stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |checkpoint, on_step| {
+        stage.run(format!("{} behavior", c.task), c.pretrain.steps, 50, |checkpoint, on_step| {
             let data = toy_dataset(c).map_err(|e| e.to_string())?;
             pretrain_toy_behavior(c, &data, &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
-        })?;
-        computed.fetch_add(trained as usize, Ordering::SeqCst);
-        Ok(())
+        })
     })?;
-    let n = computed.swap(0, Ordering::SeqCst);
-    counts.stages.insert("behavior".into(), (n, todo.len() - n));
+    counts.record("behavior", &computed);
 
     // Stage 2: alignment, once per distinct aligned key.
     let todo = distinct(&runs, |k| &k.aligned);
-    parallel(&todo, options.workers, |(run, keys)| {
+    let computed = parallel(&todo, options.workers, |(run, keys)| {
         let c = &run.toy;
         let stage = TrainingStage { cache: &cache, log, name: "aligned", key: &keys.aligned, run: &run.id };
-        let trained = stage.run(format!("{} align beta={}", c.task, c.align.beta), c.align.steps, 20, |checkpoint, on_step| {
+        stage.run(format!("{} align beta={}", c.task, c.align.beta), c.align.steps, 20, |checkpoint, on_step| {
             let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| e.to_string())?;
             let set = toy_alignment_set(c).map_err(|e| e.to_string())?;
             align_toy(c, behavior, &set, &train_device, Some(checkpoint), on_step).map_err(|e| e.to_string())
-        })?;
-        computed.fetch_add(trained as usize, Ordering::SeqCst);
-        Ok(())
+        })
     })?;
-    let n = computed.swap(0, Ordering::SeqCst);
-    counts.stages.insert("align".into(), (n, todo.len() - n));
+    counts.record("align", &computed);
 
     // Stage 3: samples of every distinct model.
     let mut sample_jobs: Vec<(String, PathBuf, String, ToyConfig)> = Vec::new();
@@ -313,21 +314,19 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
             }
         }
     }
-    parallel(&sample_jobs, options.workers, |(key, model_path, id, c)| {
+    let computed = parallel(&sample_jobs, options.workers, |(key, model_path, id, c)| {
         let path = cache.path("samples", key, "f32");
         if path.exists() {
-            return Ok(());
+            return Ok(false);
         }
         let start = Instant::now();
         let model: Bdm = checkpoint::load(model_path, &options.device).map_err(|e| stage_failed("samples", id, e))?;
         let points = sample_toy_model(c, &model, &format!("samples-{key}"), &options.device).map_err(|e| stage_failed("samples", id, e))?;
         write_points(&path, &points)?;
-        computed.fetch_add(1, Ordering::SeqCst);
         log.line(format!("[{id}] samples: {} points in {:.1?} -> {}", c.eval_samples, start.elapsed(), path.display()));
-        Ok(())
+        Ok(true)
     })?;
-    let n = computed.swap(0, Ordering::SeqCst);
-    counts.stages.insert("samples".into(), (n, sample_jobs.len() - n));
+    counts.record("samples", &computed);
 
     // Stage 4: metrics and the per-run record.
     let records = parallel(&runs, options.workers, |(run, keys)| {
@@ -335,7 +334,8 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
         let metrics_path = cache.path("metrics", &keys.metrics, "json");
         let behavior_samples = cache.path("samples", &keys.behavior_samples, "f32");
         let aligned_samples = cache.path("samples", &keys.aligned_samples, "f32");
-        let result: ToyResult = if metrics_path.exists() {
+        let cached = metrics_path.exists();
+        let result: ToyResult = if cached {
             read_json(&metrics_path)?
         } else {
             let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
@@ -343,7 +343,6 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
             let a = read_points(&aligned_samples, c.eval_samples)?;
             let result = ToyResult::measure(c, &reference, &b, &a);
             write_json(&metrics_path, &result)?;
-            computed.fetch_add(1, Ordering::SeqCst);
             result
         };
         let record = RunRecord {
@@ -360,10 +359,10 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
         let run_dir = options.out.join("runs").join(&run.id);
         std::fs::create_dir_all(&run_dir).map_err(|e| ExperimentError::io(&run_dir, e))?;
         write_json(&run_dir.join("result.json"), &record)?;
-        Ok(record)
+        Ok((record, !cached))
     })?;
-    let n = computed.swap(0, Ordering::SeqCst);
-    counts.stages.insert("metrics".into(), (n, runs.len() - n));
+    let (records, computed): (Vec<RunRecord>, Vec<bool>) = records.into_iter().unzip();
+    counts.record("metrics", &computed);
     Ok((records, counts))
 }
 

@@ -40,10 +40,15 @@ fn tiny(steps: usize, align: usize) -> String {
     TINY.replace("STEPS", &steps.to_string()).replace("ALIGN", &align.to_string())
 }
 
+/// `eda run CONFIG --out OUT --results OUT/report --workers 1`, not yet started.
+fn run_command(config: &Path, out: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_eda"));
+    command.arg("run").arg(config).arg("--out").arg(out).arg("--results").arg(out.join("report")).args(["--workers", "1"]);
+    command
+}
+
 fn run(config: &Path, dir: &Path, out: &str) -> Output {
-    let out = dir.join(out);
-    let results = out.join("report");
-    eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", results.to_str().unwrap(), "--workers", "1"])
+    run_command(config, &dir.join(out)).output().unwrap()
 }
 
 fn stderr(output: &Output) -> String {
@@ -159,11 +164,7 @@ fn in_progress(out: &Path, stage: &str) -> bool {
 
 /// Starts `eda run` and kills it (SIGKILL) as soon as `stage` has saved in-stage state.
 fn kill_during(config: &Path, out: &Path, stage: &str) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
-        .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", out.join("report").to_str().unwrap(), "--workers", "1"])
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = run_command(config, out).stderr(Stdio::null()).spawn().unwrap();
     let start = Instant::now();
     while !in_progress(out, stage) {
         assert!(start.elapsed() < Duration::from_secs(120), "{stage} never saved its state");

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::adam::Adam;
 use crate::checkpoint::Checkpointable;
-use crate::training_state::{load_training_state, save_training_state, TrainingCheckpoint};
+use crate::training_state::TrainingCheckpoint;
 use crate::bdm::Bdm;
 use crate::eps_net::EpsNet;
 use crate::noising::NoisedBatch;
@@ -178,10 +178,7 @@ pub fn pretrain<M: DenoisingModel + Checkpointable>(
     }
     let schedule = model.schedule();
     let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
-    let resumed = match checkpoint {
-        Some(c) => load_training_state::<M>(&c.path, device, config.learning_rate)?,
-        None => None,
-    };
+    let resumed = checkpoint.map(|c| c.resume::<M>(device, config.learning_rate)).transpose()?.flatten();
     let (mut model, mut adam, start, mut rng) = match resumed {
         Some(state) => (state.model, state.adam, state.step, state.rng),
         None => (model, Adam::new(config.learning_rate), 0, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1))),
@@ -201,12 +198,10 @@ pub fn pretrain<M: DenoisingModel + Checkpointable>(
         let (next, value) = adam.step(model, loss)?;
         model = next;
         on_step(step, value);
-        if let Some(c) = checkpoint.filter(|c| c.every > 0 && (step + 1) % c.every == 0 && step + 1 < config.steps) {
-            save_training_state(&c.path, &model, &adam, step + 1, &rng)?;
+        if let Some(c) = checkpoint {
+            c.save_if_due(step + 1, config.steps, &model, &adam, &rng)?;
         }
     }
-    if let Some(c) = checkpoint {
-        let _ = std::fs::remove_file(&c.path);
-    }
+    checkpoint.inspect(|c| c.finish());
     Ok(model)
 }

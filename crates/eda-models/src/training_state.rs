@@ -28,6 +28,27 @@ pub struct TrainingCheckpoint {
     pub every: usize,
 }
 
+impl TrainingCheckpoint {
+    /// The state saved here, if any (see [`load_training_state`]).
+    pub fn resume<M: Checkpointable>(&self, device: &Device, learning_rate: f64) -> Result<Option<TrainingState<M>>, ModelError> {
+        load_training_state(&self.path, device, learning_rate)
+    }
+
+    /// Called after `done` of `total` steps: saves every `every` steps, never after the last one
+    /// (the stage's own artifact supersedes it).
+    pub fn save_if_due<M: Checkpointable>(&self, done: usize, total: usize, model: &M, adam: &Adam, rng: &ChaCha8Rng) -> Result<(), ModelError> {
+        if self.every > 0 && done % self.every == 0 && done < total {
+            save_training_state(&self.path, model, adam, done, rng)?;
+        }
+        Ok(())
+    }
+
+    /// Removes the state file once the loop has finished.
+    pub fn finish(&self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Header {
