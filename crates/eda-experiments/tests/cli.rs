@@ -86,10 +86,21 @@ fn malformed_configs_fail_with_file_key_and_exit_code_2() {
 fn includes_merge_and_the_including_file_wins() {
     let dir = scratch("include");
     write_config(&dir, "base", &format!("{}\nreport: {{toy_grid: false}}\n", tiny(20, 5)));
-    let path = write_config(&dir, "child", "include: base.yaml\nname: child\ntasks: [moons]\ntoy:\n  k: 4\n");
-    let output = eda(&["run", path.to_str().unwrap(), "--dry-run", "--out", dir.join("out").to_str().unwrap()]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    assert!(stderr(&output).contains("moons-seed0"));
+    let child = write_config(&dir, "child", "include: base.yaml\nname: child\ntasks: [moons]\ntoy:\n  k: 4\n");
+    // The same experiment written out flat, with the child's K, and with the base's K (8).
+    let flat = |k: usize| format!("name: child\ntasks: [moons]\n{}\nreport: {{toy_grid: false}}\n", tiny(20, 5).replace("k: 8", &format!("k: {k}")));
+    let same = write_config(&dir, "flat_k4", &flat(4));
+    let base_k = write_config(&dir, "flat_k8", &flat(8));
+    // The dry run prints each run's stage keys (after a first line naming the file).
+    let plan = |config: &Path| {
+        let output = eda(&["run", config.to_str().unwrap(), "--dry-run", "--out", dir.join("out").to_str().unwrap()]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        stderr(&output).lines().skip(1).collect::<Vec<_>>().join("\n")
+    };
+    let merged = plan(&child);
+    assert!(merged.starts_with("moons-seed0: behavior "), "{merged}");
+    assert_eq!(merged, plan(&same), "the merged file differs from its flat equivalent");
+    assert_ne!(merged, plan(&base_k), "the including file's `k` did not win");
 }
 
 #[test]
