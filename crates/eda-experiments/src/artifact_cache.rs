@@ -68,3 +68,33 @@ pub fn read_points(path: &Path, expected: usize) -> Result<Vec<f32>, ExperimentE
     }
     Ok(bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A metric read back from the cache must equal the one computed in memory, bit for bit, or
+    /// a resumed run's report differs from an uninterrupted one (serde_json's default float
+    /// parser is not correctly rounded; the workspace enables `float_roundtrip`).
+    #[test]
+    fn json_artifacts_round_trip_f64_bitwise() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let values: Vec<f64> = (0..20_000)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                f64::from_bits(x >> 2) * if x & 1 == 0 { 1e-300 } else { 1.0 }
+            })
+            .filter(|v| v.is_finite())
+            .chain([0.1 + 0.2, 1.0 / 3.0, 0.7912345678901234, f64::MIN_POSITIVE, 5e-324])
+            .collect();
+        let path = std::env::temp_dir().join(format!("eda-json-roundtrip-{}.json", std::process::id()));
+        write_json(&path, &values).unwrap();
+        let back: Vec<f64> = read_json(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(back.len(), values.len());
+        let mismatches = values.iter().zip(&back).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+        assert_eq!(mismatches, 0, "{mismatches} of {} values changed in the round trip", values.len());
+    }
+}
