@@ -1,4 +1,4 @@
-//! Clipping actions to a per-dimension box `[low, high]`.
+//! Keeping actions inside a per-dimension box `[low, high]`: clipping samples, squashing means.
 
 use burn::tensor::Tensor;
 
@@ -8,4 +8,14 @@ pub fn clip_to_box(x: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
     let shape = x.dims();
     let bound = |b: &[f32]| Tensor::<1>::from_floats(b, &device).reshape([1, b.len()]).expand(shape);
     x.max_pair(bound(low)).min_pair(bound(high))
+}
+
+/// Maps each column `j` of unbounded `raw` into `(low[j], high[j])` with a scaled tanh.
+pub fn squash_to_box(raw: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
+    let device = raw.device();
+    let n = low.len();
+    let row = |v: Vec<f32>| Tensor::<1>::from_floats(v.as_slice(), &device).reshape([1, n]);
+    let center = low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect();
+    let half = low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect();
+    raw.tanh() * row(half) + row(center)
 }

@@ -2,12 +2,12 @@
 //! one) and a learned state-independent log-std, fitted by maximum likelihood.
 
 use burn::module::{Module, Param};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::action_box::clip_to_box;
+use crate::action_box::{clip_to_box, squash_to_box};
 use crate::mlp::Mlp;
 use crate::noising::standard_normal;
 use crate::policy_input::{input_width, policy_input};
@@ -71,13 +71,7 @@ impl GaussianPolicy {
     pub fn mean(&self, states: Option<Tensor<2>>, batch: usize, device: &Device) -> Result<Tensor<2>, ModelError> {
         let raw = self.mean.forward(policy_input(states, self.config.state_dim, batch, device)?);
         Ok(match &self.config.action_box {
-            Some((low, high)) => {
-                let n = low.len();
-                let center: Vec<f32> = low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect();
-                let half: Vec<f32> = low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect();
-                let row = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [1, n]), device);
-                raw.tanh() * row(half) + row(center)
-            }
+            Some((low, high)) => squash_to_box(raw, low, high),
             None => raw,
         })
     }

@@ -36,6 +36,7 @@ mod time_embedding;
 mod training_state;
 mod trunk;
 
+pub use action_box::{clip_to_box, squash_to_box};
 pub use adam::Adam;
 pub use bdm::{Bdm, BdmConfig};
 pub use dense::Dense;

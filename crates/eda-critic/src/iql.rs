@@ -1,0 +1,115 @@
+//! The IQL critic: online twin Q, its EMA target, and the value network V(s).
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use eda_models::checkpoint::Checkpointable;
+use eda_models::{Mlp, ModelError};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::target_ema::soft_update;
+use crate::twin_q::TwinQ;
+use crate::Critic;
+
+/// Shapes of an [`Iql`] critic.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IqlNetConfig {
+    /// |S|.
+    pub state_dim: usize,
+    /// |A|.
+    pub action_dim: usize,
+    /// Hidden widths of every network (Q1, Q2 and V).
+    pub hidden: Vec<usize>,
+}
+
+impl Default for IqlNetConfig {
+    /// The reference sizes: hopper's |S| = 11, |A| = 3 are set per task; 256-256 MLPs.
+    fn default() -> Self {
+        Self { state_dim: 17, action_dim: 6, hidden: vec![256, 256] }
+    }
+}
+
+/// Twin Q, target twin Q and V. Train it with [`crate::train_iql`]; use it through [`Critic`]
+/// (the minimum of the two target networks, as METHOD.md prescribes downstream).
+#[derive(Module, Debug)]
+pub struct Iql {
+    q: TwinQ,
+    q_target: TwinQ,
+    value: Mlp,
+    #[module(skip)]
+    config: IqlNetConfig,
+}
+
+impl Iql {
+    /// Fresh networks from `seed`; the target starts equal to the online Q.
+    pub fn new(config: IqlNetConfig, seed: u64, device: &Device) -> Result<Self, ModelError> {
+        let bad = |field: &str, why: &str| Err(ModelError::Config { field: field.into(), why: why.into() });
+        if config.state_dim == 0 || config.action_dim == 0 {
+            return bad("state_dim/action_dim", "must both be at least 1");
+        }
+        if config.hidden.is_empty() || config.hidden.contains(&0) {
+            return bad("hidden", "needs at least one layer, each at least 1 wide");
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let q_rng = rng.clone();
+        let q = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut rng, device);
+        // Same draws, new parameter ids: equal weights, but a separate module for the optimiser.
+        let q_target = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut q_rng.clone(), device).no_grad();
+        let value = Mlp::new(&[&[config.state_dim], config.hidden.as_slice(), &[1]].concat(), &mut rng, device);
+        Ok(Self { q, q_target, value, config })
+    }
+
+    /// The shapes.
+    pub fn config(&self) -> &IqlNetConfig {
+        &self.config
+    }
+
+    /// The online twin Q (trained by M6).
+    pub fn online_q(&self) -> &TwinQ {
+        &self.q
+    }
+
+    /// The target twin Q (an EMA of the online one).
+    pub fn target_q(&self) -> &TwinQ {
+        &self.q_target
+    }
+
+    /// `V(s)`, `[B]`.
+    pub fn value(&self, states: Tensor<2>) -> Tensor<1> {
+        self.value.forward(states).squeeze_dim(1)
+    }
+
+    /// `min(Q1_target, Q2_target)(s, a)` with no gradient, `[B]`.
+    pub fn target_min(&self, states: Tensor<2>, actions: Tensor<2>) -> Tensor<1> {
+        self.q_target.min(states, actions).detach()
+    }
+
+    /// The target after one EMA step toward the online Q at `rate`.
+    pub fn update_target(self, rate: f64) -> Self {
+        let q_target = soft_update(self.q_target, &self.q, rate);
+        Self { q_target, ..self }
+    }
+}
+
+impl Critic for Iql {
+    fn dims(&self) -> (usize, usize) {
+        (self.config.state_dim, self.config.action_dim)
+    }
+
+    fn q(&self, states: Tensor<2>, actions: Tensor<2>) -> Tensor<1> {
+        self.target_min(states, actions)
+    }
+}
+
+impl Checkpointable for Iql {
+    const KIND: &'static str = "iql";
+    type Config = IqlNetConfig;
+    fn checkpoint_config(&self) -> &IqlNetConfig {
+        &self.config
+    }
+    fn from_checkpoint_config(config: IqlNetConfig, device: &Device) -> Result<Self, ModelError> {
+        Self::new(config, 0, device)
+    }
+}

@@ -1,0 +1,32 @@
+//! # eda-critic
+//!
+//! Implicit Q-learning critics for offline RL (METHOD.md, M5 and M6): twin Q networks, a value
+//! network fitted by expectile regression against the target Q, target networks that follow
+//! the online ones by an exponential moving average, and the [`Critic`] trait the alignment set
+//! and best-of-N selection use. Also the IQL policy-extraction baseline, advantage-weighted
+//! regression (AWR) of a deterministic policy.
+//!
+//! Training is a plain loop over minibatches of a [`eda_data::Transitions`] set, resumable
+//! from an in-stage checkpoint with the same trajectory as an uninterrupted run.
+
+mod awr;
+pub mod benchmark;
+mod critic;
+mod deterministic_policy;
+mod error;
+mod iql;
+mod iql_loss;
+mod iql_training;
+mod target_ema;
+mod transition_batch;
+mod twin_q;
+
+pub use awr::{advantage_weights, awr_loss, train_awr, AwrConfig};
+pub use critic::Critic;
+pub use deterministic_policy::{DeterministicPolicy, DeterministicPolicyConfig};
+pub use error::CriticError;
+pub use iql::{Iql, IqlNetConfig};
+pub use iql_loss::{expectile_loss, td_loss};
+pub use iql_training::{train_iql, IqlConfig, IqlLosses};
+pub use target_ema::soft_update;
+pub use twin_q::TwinQ;

@@ -1,0 +1,33 @@
+//! Two independent Q networks on `[s, a]`; their minimum counters overestimation.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use eda_models::Mlp;
+use rand::Rng;
+
+/// `Q1(s, a)`, `Q2(s, a)`: ReLU MLPs on the concatenated state and action.
+#[derive(Module, Debug)]
+pub struct TwinQ {
+    q1: Mlp,
+    q2: Mlp,
+}
+
+impl TwinQ {
+    /// Two networks with hidden widths `hidden`, drawn from `rng`.
+    pub fn new(state_dim: usize, action_dim: usize, hidden: &[usize], rng: &mut impl Rng, device: &Device) -> Self {
+        let sizes = [&[state_dim + action_dim], hidden, &[1]].concat();
+        Self { q1: Mlp::new(&sizes, rng, device), q2: Mlp::new(&sizes, rng, device) }
+    }
+
+    /// Both values, each `[B]`.
+    pub fn both(&self, states: Tensor<2>, actions: Tensor<2>) -> (Tensor<1>, Tensor<1>) {
+        let input = Tensor::cat(vec![states, actions], 1);
+        (self.q1.forward(input.clone()).squeeze_dim(1), self.q2.forward(input).squeeze_dim(1))
+    }
+
+    /// `min(Q1, Q2)`, `[B]`.
+    pub fn min(&self, states: Tensor<2>, actions: Tensor<2>) -> Tensor<1> {
+        let (q1, q2) = self.both(states, actions);
+        q1.min_pair(q2)
+    }
+}

@@ -1,0 +1,87 @@
+//! An IQL run (and an AWR run) killed after a saved state and continued ends with exactly the
+//! weights of an uninterrupted run.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_critic::{advantage_weights, train_awr, train_iql, AwrConfig, Critic, DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlConfig, IqlNetConfig};
+use eda_data::{TransitionColumns, Transitions, TransitionsMeta};
+use eda_models::TrainingCheckpoint;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn random_data(rows: usize) -> Transitions {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let mut vector = |n: usize| (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<_>>();
+    let columns = TransitionColumns {
+        observations: vector(rows * 3),
+        actions: vector(rows * 2),
+        next_observations: vector(rows * 3),
+        rewards: vector(rows),
+        terminals: (0..rows).map(|i| i % 7 == 0).collect(),
+        timeouts: vec![false; rows],
+        episode_ids: vec![0; rows],
+    };
+    let meta = TransitionsMeta { environment: "test".into(), source: "random".into(), seed: 4, observation_dim: 3, action_dim: 2 };
+    Transitions::new(meta, columns, "random").unwrap()
+}
+
+fn probe(device: &Device) -> (Tensor<2>, Tensor<2>) {
+    let s = Tensor::from_data(TensorData::new((0..30).map(|i| (i as f32 - 15.0) / 10.0).collect::<Vec<_>>(), [10, 3]), device);
+    let a = Tensor::from_data(TensorData::new((0..20).map(|i| (i as f32 - 10.0) / 10.0).collect::<Vec<_>>(), [10, 2]), device);
+    (s, a)
+}
+
+/// Target Q, online Q and V on fixed inputs: equal weights give bitwise-equal outputs.
+fn iql_outputs(iql: &Iql) -> Vec<f32> {
+    let device = iql.devices()[0].clone();
+    let (s, a) = probe(&device);
+    let (q1, q2) = iql.online_q().both(s.clone(), a.clone());
+    Tensor::cat(vec![iql.q(s.clone(), a), q1, q2, iql.value(s)], 0).into_data().iter::<f32>().collect()
+}
+
+fn scratch(name: &str) -> TrainingCheckpoint {
+    let dir = std::env::temp_dir().join(format!("eda-critic-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    TrainingCheckpoint { path: dir.join("state.partial"), every: 10 }
+}
+
+/// Runs `train` until it is killed at step 23, then again to the end.
+fn killed_and_resumed<T>(checkpoint: &TrainingCheckpoint, train: impl Fn(Option<&TrainingCheckpoint>, &mut dyn FnMut(usize)) -> T) -> T {
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        train(Some(checkpoint), &mut |step| assert!(step < 23, "killed"));
+    }));
+    assert!(killed.is_err() && checkpoint.path.exists());
+    let mut first = None;
+    let resumed = train(Some(checkpoint), &mut |step| {
+        first.get_or_insert(step);
+    });
+    assert_eq!(first, Some(20), "continues after the last saved step");
+    assert!(!checkpoint.path.exists(), "the state file is removed at the end");
+    resumed
+}
+
+#[test]
+fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
+    let device = Device::flex().autodiff();
+    let data = random_data(200);
+    let net = IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![32, 32] };
+    let config = IqlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, target_rate: 0.05, ..IqlConfig::default() };
+    let iql_run = |checkpoint: Option<&TrainingCheckpoint>, on_step: &mut dyn FnMut(usize)| {
+        train_iql(Iql::new(net.clone(), 1, &device).unwrap(), &data, &config, 9, &device, checkpoint, |s, _| on_step(s)).unwrap()
+    };
+    let whole = iql_run(None, &mut |_| {});
+    let resumed = killed_and_resumed(&scratch("iql"), iql_run);
+    assert!(iql_outputs(&resumed) == iql_outputs(&whole), "resumed IQL differs from the uninterrupted run");
+    assert!(iql_outputs(&whole) != iql_outputs(&Iql::new(net.clone(), 1, &device).unwrap()));
+
+    let awr = AwrConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, ..AwrConfig::default() };
+    let weights = advantage_weights(&whole.valid(), &data, &awr, &Device::flex()).unwrap();
+    let policy = DeterministicPolicyConfig { state_dim: 3, action_dim: 2, hidden: vec![32], action_box: None };
+    let awr_run = |checkpoint: Option<&TrainingCheckpoint>, on_step: &mut dyn FnMut(usize)| {
+        train_awr(DeterministicPolicy::new(policy.clone(), 2, &device).unwrap(), &data, &weights, &awr, 5, &device, checkpoint, |s, _| on_step(s)).unwrap()
+    };
+    let act = |p: &DeterministicPolicy| p.act(probe(&device).0).into_data().iter::<f32>().collect::<Vec<f32>>();
+    let whole = awr_run(None, &mut |_| {});
+    let resumed = killed_and_resumed(&scratch("awr"), awr_run);
+    assert!(act(&resumed) == act(&whole), "resumed AWR differs from the uninterrupted run");
+}
