@@ -54,7 +54,24 @@ enum Command {
         #[command(subcommand)]
         command: DataCommand,
     },
-    /// Print the speed table of models and alignment (one run, this machine).
+    /// Train an IQL critic on a transitions file (resumes an interrupted run in --out).
+    Critic {
+        /// A Parquet transitions file (`eda data ...`).
+        data: PathBuf,
+        /// A YAML file of `hidden`, `iql` (IqlConfig), `checkpoint_every`, `log_every`.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Seed of the initial weights and the minibatch order.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output folder: critic.ckpt, losses.csv.
+        #[arg(long)]
+        out: PathBuf,
+        /// Compute device: flex (default) or ndarray (with that cargo feature).
+        #[arg(long, default_value = "flex")]
+        device: String,
+    },
+    /// Print the speed table of models, critic and alignment (one run, this machine).
     Bench,
 }
 
@@ -174,11 +191,18 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             print!("{}", inspect(&set));
             Ok(())
         }
+        Command::Critic { data, config, seed, out, device } => {
+            let job = eda_experiments::critic_job::CriticJob::load(config.as_deref())?;
+            let device = eda_models::device_from_name(&device)
+                .map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+            eda_experiments::critic_job::run_critic_job(&data, &job, seed, &out, &device).map(|_| ())
+        }
         Command::Bench => {
             let device = burn::tensor::Device::flex();
             let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-            println!("eda-models benchmark, Flex backend, {threads} hardware threads\n");
+            println!("eda benchmark (models, critic, alignment), Flex backend, {threads} hardware threads\n");
             let mut rows = eda_models::benchmark::reference_table(&device);
+            rows.extend(eda_critic::benchmark::reference_table(&device));
             rows.extend(eda_align::benchmark::reference_table(&device));
             print!("{}", eda_models::benchmark::markdown(&rows));
             let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;

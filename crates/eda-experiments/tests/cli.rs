@@ -208,3 +208,57 @@ fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
     assert!(!in_progress(&out, "aligned-"), "the state file outlived its stage");
     assert_eq!(std::fs::read_to_string(out.join("report/summary.csv")).unwrap(), expected);
 }
+
+/// `eda critic`: a run killed after a saved state and rerun ends with the losses and the Q
+/// values of an uninterrupted run; a bad field in its YAML names the file and the field.
+#[test]
+fn a_killed_critic_job_resumes_to_the_uninterrupted_result() {
+    use burn::tensor::{Device, Tensor, TensorData};
+    use eda_critic::{Critic, Iql};
+
+    let dir = scratch("critic");
+    let data = dir.join("moons.parquet");
+    assert!(eda(&["data", "toy", "--task", "moons", "--size", "4000", "--out", data.to_str().unwrap()]).status.success());
+    let config = dir.join("critic.yaml");
+    std::fs::write(&config, "hidden: [32, 32]\niql: {steps: 3000, batch_size: 64, learning_rate: 0.001}\ncheckpoint_every: 100\nlog_every: 100\n").unwrap();
+    let critic = |out: &Path| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_eda"));
+        command.args(["critic", data.to_str().unwrap(), "--config", config.to_str().unwrap(), "--seed", "3", "--out", out.to_str().unwrap()]);
+        command
+    };
+    let whole = dir.join("whole");
+    let output = critic(&whole).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let killed = dir.join("killed");
+    let mut child = critic(&killed).stderr(Stdio::null()).spawn().unwrap();
+    let start = Instant::now();
+    while !killed.join("critic.partial").exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "the critic never saved its state");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(!killed.join("critic.ckpt").exists(), "killed before the end");
+    let output = critic(&killed).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(!killed.join("critic.partial").exists());
+    let losses = |out: &Path| std::fs::read_to_string(out.join("losses.csv")).unwrap();
+    assert_eq!(losses(&killed), losses(&whole));
+    assert_eq!(losses(&whole).lines().count(), 31);
+
+    let device = Device::flex();
+    let q = |out: &Path| {
+        let iql: Iql = eda_models::checkpoint::load(&out.join("critic.ckpt"), &device).unwrap();
+        let states = Tensor::<2>::zeros([5, 1], &device);
+        let actions = Tensor::<2>::from_data(TensorData::new(vec![-1.0f32, 0.5, 0.0, 0.0, 1.0, -0.5, 2.0, 0.3, 0.2, 0.2], [5, 2]), &device);
+        iql.q(states, actions).into_data().iter::<f32>().collect::<Vec<f32>>()
+    };
+    assert!(q(&killed) == q(&whole), "resumed critic differs");
+
+    std::fs::write(&config, "iql: {discount: 1.0}\n").unwrap();
+    let output = critic(&dir.join("bad")).output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("critic.yaml: iql.discount: must lie in [0, 1)"), "{}", stderr(&output));
+    assert!(!dir.join("bad").exists(), "nothing is written for a bad config");
+}
