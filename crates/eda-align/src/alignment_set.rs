@@ -2,6 +2,7 @@
 //! "Alignment set"), built once and reused by every alignment run on it.
 
 use burn::tensor::{Device, Tensor, TensorData};
+use eda_critic::Critic;
 use eda_data::ToyTask;
 use eda_models::{DpmSolver, NoisePredictor};
 use rand::Rng;
@@ -67,21 +68,23 @@ impl AlignmentSet {
         Ok(set)
     }
 
-    /// K candidates per state from a behavior model's sampler, labelled by `label(states,
-    /// actions)` (row-major, K rows per state; returns one value per row), in chunks of
-    /// `chunk` states.
+    /// K candidates per state from a behavior model's sampler, labelled by the critic's
+    /// `Q(s, a)`, in chunks of `chunk` states.
     #[allow(clippy::too_many_arguments)]
-    pub fn from_model(
+    pub fn from_critic(
         model: &impl NoisePredictor,
         solver: &DpmSolver,
         states: &[f32],
         k: usize,
         chunk: usize,
-        mut label: impl FnMut(&[f32], &[f32]) -> Vec<f32>,
+        critic: &impl Critic,
         rng: &mut impl Rng,
         device: &Device,
     ) -> Result<Self, AlignError> {
         let (action_dim, state_dim) = (model.action_dim(), model.state_dim());
+        if critic.dims() != (state_dim, action_dim) {
+            return Err(AlignError::Invalid { what: format!("the critic takes (|S|, |A|) = {:?}, the behavior model {:?}", critic.dims(), (state_dim, action_dim)) });
+        }
         if state_dim == 0 || states.is_empty() || states.len() % state_dim != 0 {
             return Err(AlignError::Invalid { what: format!("states: {} values are not whole rows of {state_dim}", states.len()) });
         }
@@ -92,7 +95,7 @@ impl AlignmentSet {
             let actions = solver.sample(model, Some(tensor), b, k, rng, device)?;
             let actions = actions.into_data().try_into_vec::<f32>().map_err(|e| AlignError::Invalid { what: format!("{e:?}") })?;
             let repeated: Vec<f32> = rows.chunks(state_dim).flat_map(|s| std::iter::repeat_n(s, k).flatten().copied()).collect();
-            let values = label(&repeated, &actions);
+            let values = critic.q_values(&repeated, &actions, b * k, device)?;
             set.actions.extend(actions);
             set.values.extend(values);
         }

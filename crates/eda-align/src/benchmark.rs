@@ -3,6 +3,7 @@
 //! generation rate (K behavior samples per state with the reference sampler).
 
 use burn::tensor::Device;
+use eda_critic::{Iql, IqlNetConfig};
 use eda_models::benchmark::{forward_macs, time_median, BenchRow};
 use eda_models::{standard_normal, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, NetConfig, VpSchedule};
 use rand::SeedableRng;
@@ -45,15 +46,16 @@ pub fn alignment_step(net: &NetConfig, states: usize, k: usize, device: &Device)
     BenchRow { name: format!("alignment step (M7), {states} states x K = {k}"), millis, gflop, throughput: None }
 }
 
-/// Alignment-set generation: `k` candidates for each of `states` states with `solver`.
+/// Alignment-set generation: `k` candidates for each of `states` states with `solver`,
+/// labelled by an IQL critic of the reference size.
 pub fn alignment_set_generation(net: &NetConfig, states: usize, k: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
     let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, device).expect("valid");
     let dpm = DpmSolver::new(solver.clone(), VpSchedule::default()).expect("valid solver");
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let s = standard_normal(states, net.state_dim, &mut rng, device).into_data().try_into_vec::<f32>().expect("f32");
+    let critic = Iql::new(IqlNetConfig { state_dim: net.state_dim, action_dim: net.action_dim, ..Default::default() }, 0, device).expect("valid");
     let millis = time_median(1, 3, || {
-        let label = |_: &[f32], actions: &[f32]| vec![0.0; actions.len() / net.action_dim];
-        AlignmentSet::from_model(&model, &dpm, &s, k, states, label, &mut rng, device).expect("shapes");
+        AlignmentSet::from_critic(&model, &dpm, &s, k, states, &critic, &mut rng, device).expect("shapes");
     });
     let n = (states * k) as f64;
     BenchRow {

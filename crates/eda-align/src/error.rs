@@ -16,6 +16,9 @@ pub enum AlignError {
     /// From the models.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// From the critic.
+    #[error(transparent)]
+    Critic(#[from] eda_critic::CriticError),
     /// From the data.
     #[error(transparent)]
     Data(#[from] DataError),

@@ -11,6 +11,7 @@
 mod aligner;
 mod alignment_loss;
 mod alignment_set;
+mod alignment_set_file;
 mod best_of_n;
 pub mod benchmark;
 mod error;

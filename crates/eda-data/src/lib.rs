@@ -15,6 +15,7 @@ pub mod benchmark;
 mod d4rl_import;
 mod epoch_sampler;
 mod error;
+mod f32_table;
 mod grid_histogram;
 #[cfg(feature = "hdf5")]
 mod hdf5_read;
@@ -31,6 +32,7 @@ pub use d4rl_import::import_d4rl;
 #[cfg(feature = "hdf5")]
 pub use minari_import::import_minari;
 pub use epoch_sampler::{gather_rows, EpochSampler};
+pub use f32_table::{read_f32_table, write_f32_table, F32Column};
 pub use error::DataError;
 pub use grid_histogram::{grid_bin, GridHistogram, GRID_BINS, GRID_HALF_WIDTH, HISTOGRAM_BINS};
 pub use nearest_energy::NearestEnergy;

@@ -7,16 +7,14 @@
 //! agree with the metadata, finite numbers, at least one row. Errors name the file and column.
 
 use std::collections::HashMap;
-use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
 
-use arrow_array::{Array, ArrayRef, BooleanArray, FixedSizeListArray, Float32Array, RecordBatch, UInt64Array};
+use arrow_array::{Array, ArrayRef, BooleanArray, FixedSizeListArray, Float32Array, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use parquet::arrow::ArrowWriter;
 use serde::{Deserialize, Serialize};
 
+use crate::f32_table::{f32_list_field, f32_lists, read_batches, read_f32_lists, write_batch_atomic};
 use crate::DataError;
 
 /// The schema metadata key that holds [`TransitionsMeta`] as JSON.
@@ -70,11 +68,6 @@ pub struct TransitionColumns {
     pub episode_ids: Vec<u64>,
 }
 
-fn vectors(values: Vec<f32>, width: usize) -> FixedSizeListArray {
-    let field = Arc::new(Field::new("item", DataType::Float32, false));
-    FixedSizeListArray::new(field, width as i32, Arc::new(Float32Array::from(values)), None)
-}
-
 fn list_values(array: &FixedSizeListArray) -> &[f32] {
     let values = array.values().as_any().downcast_ref::<Float32Array>().expect("f32 lists, checked on construction");
     values.values()
@@ -109,9 +102,9 @@ impl Transitions {
             }
         }
         Ok(Self {
-            observations: vectors(c.observations, s),
-            actions: vectors(c.actions, a),
-            next_observations: vectors(c.next_observations, s),
+            observations: f32_lists(c.observations, s),
+            actions: f32_lists(c.actions, a),
+            next_observations: f32_lists(c.next_observations, s),
             rewards: Float32Array::from(c.rewards),
             terminals: BooleanArray::from(c.terminals),
             timeouts: BooleanArray::from(c.timeouts),
@@ -184,15 +177,12 @@ impl Transitions {
     }
 
     fn schema(&self) -> Schema {
-        let list = |name: &str, width: usize| {
-            Field::new(name, DataType::FixedSizeList(Arc::new(Field::new("item", DataType::Float32, false)), width as i32), false)
-        };
         let (s, a) = (self.meta.observation_dim, self.meta.action_dim);
         let meta = serde_json::to_string(&self.meta).expect("metadata serialises");
         Schema::new(vec![
-            list("observations", s),
-            list("actions", a),
-            list("next_observations", s),
+            f32_list_field("observations", s),
+            f32_list_field("actions", a),
+            f32_list_field("next_observations", s),
             Field::new("rewards", DataType::Float32, false),
             Field::new("terminals", DataType::Boolean, false),
             Field::new("timeouts", DataType::Boolean, false),
@@ -203,8 +193,6 @@ impl Transitions {
 
     /// Writes the set as one Parquet file, atomically (temporary file, then rename).
     pub fn write_parquet(&self, path: &Path) -> Result<(), DataError> {
-        let io = |why: String| DataError::Io { path: path.to_path_buf(), why };
-        let schema = Arc::new(self.schema());
         let columns: Vec<ArrayRef> = vec![
             Arc::new(self.observations.clone()),
             Arc::new(self.actions.clone()),
@@ -214,45 +202,19 @@ impl Transitions {
             Arc::new(self.timeouts.clone()),
             Arc::new(self.episode_ids.clone()),
         ];
-        let batch = RecordBatch::try_new(schema.clone(), columns).map_err(|e| io(e.to_string()))?;
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("transitions");
-        let temporary = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
-        let result = (|| {
-            let file = File::create(&temporary).map_err(|e| io(e.to_string()))?;
-            let mut writer = ArrowWriter::try_new(file, schema, None).map_err(|e| io(e.to_string()))?;
-            writer.write(&batch).map_err(|e| io(e.to_string()))?;
-            writer.close().map_err(|e| io(e.to_string()))?;
-            std::fs::rename(&temporary, path).map_err(|e| io(e.to_string()))
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&temporary);
-        }
-        result
+        write_batch_atomic(path, Arc::new(self.schema()), columns)
     }
 
     /// Reads and validates a file written by [`Transitions::write_parquet`].
     pub fn read_parquet(path: &Path) -> Result<Self, DataError> {
         let origin = path.display().to_string();
-        let io = |why: String| DataError::Io { path: path.to_path_buf(), why };
         let bad = |column: &str, why: String| DataError::Malformed { origin: origin.clone(), column: column.into(), why };
-        let file = File::open(path).map_err(|e| io(e.to_string()))?;
-        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| io(format!("not a Parquet file: {e}")))?;
-        let meta = builder.schema().metadata().get(META_KEY).cloned().ok_or_else(|| bad("metadata", format!("no `{META_KEY}` entry")))?;
+        let (meta, batches) = read_batches(path, META_KEY)?;
         let meta: TransitionsMeta = serde_json::from_str(&meta).map_err(|e| bad("metadata", e.to_string()))?;
-        let reader = builder.with_batch_size(1 << 16).build().map_err(|e| io(e.to_string()))?;
         let mut c = TransitionColumns::default();
-        for batch in reader {
-            let batch = batch.map_err(|e| io(e.to_string()))?;
+        for batch in batches {
             let column = |name: &str| batch.column_by_name(name).ok_or_else(|| bad(name, "missing column".into()));
-            let floats = |name: &str, width: usize| -> Result<Vec<f32>, DataError> {
-                let array = column(name)?;
-                let list = array.as_any().downcast_ref::<FixedSizeListArray>().ok_or_else(|| bad(name, format!("expected fixed-size lists of f32, got {}", array.data_type())))?;
-                if list.value_length() as usize != width {
-                    return Err(bad(name, format!("vectors of {} values, the metadata says {width}", list.value_length())));
-                }
-                let values = list.values().as_any().downcast_ref::<Float32Array>().ok_or_else(|| bad(name, format!("expected f32 values, got {}", list.values().data_type())))?;
-                Ok(values.values().to_vec())
-            };
+            let floats = |name: &str, width: usize| read_f32_lists(&batch, name, Some(width), &origin).map(|(_, v)| v);
             c.observations.extend(floats("observations", meta.observation_dim)?);
             c.actions.extend(floats("actions", meta.action_dim)?);
             c.next_observations.extend(floats("next_observations", meta.observation_dim)?);
