@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo test --release --workspace "$@"
+cargo test --release --workspace --features eda-envs/mujoco "$@"

@@ -1,0 +1,29 @@
+//! # eda-envs
+//!
+//! MuJoCo locomotion for offline RL: Hopper-v5, HalfCheetah-v5 and Walker2d-v5 with exactly
+//! Gymnasium's semantics (model files, frame skip, observation, reward terms, health checks,
+//! reset noise, the 1000-step time limit as truncation), a vectorised evaluator that batches
+//! every live episode into one policy call, and D4RL normalised scores.
+//!
+//! The task constants and scores build everywhere; the simulation needs the `mujoco` feature
+//! and the libmujoco that `scripts/setup.sh` installs (from the PyPI wheel `mujoco==3.17.0`).
+
+mod d4rl_score;
+mod error;
+mod locomotion_task;
+#[cfg(feature = "mujoco")]
+mod locomotion_env;
+#[cfg(feature = "mujoco")]
+mod model_files;
+#[cfg(feature = "mujoco")]
+mod vector_evaluator;
+
+pub use d4rl_score::{normalized_score, ReferenceReturns};
+pub use error::EnvError;
+pub use locomotion_task::{LocomotionTask, ResetNoise, EPISODE_LIMIT};
+#[cfg(feature = "mujoco")]
+pub use locomotion_env::{LocomotionEnv, RewardTerms, Step};
+#[cfg(feature = "mujoco")]
+pub use model_files::{assets_dir, model_path};
+#[cfg(feature = "mujoco")]
+pub use vector_evaluator::{evaluate, BatchPolicy, EpisodeOutcome, Evaluation};
