@@ -3,13 +3,11 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{Mlp, ModelError};
+use eda_models::{soft_update, Mlp, ModelError, TwinQ};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::target_ema::soft_update;
-use crate::twin_q::TwinQ;
 use crate::Critic;
 
 /// Shapes of an [`Iql`] critic.

@@ -17,9 +17,7 @@ mod error;
 mod iql;
 mod iql_loss;
 mod iql_training;
-mod target_ema;
 mod transition_batch;
-mod twin_q;
 
 pub use awr::{advantage_weights, awr_loss, train_awr, AwrConfig};
 pub use critic::Critic;
@@ -28,5 +26,4 @@ pub use error::CriticError;
 pub use iql::{Iql, IqlNetConfig};
 pub use iql_loss::{expectile_loss, td_loss};
 pub use iql_training::{train_iql, IqlConfig, IqlLosses};
-pub use target_ema::soft_update;
-pub use twin_q::TwinQ;
+pub use eda_models::{soft_update, TwinQ};

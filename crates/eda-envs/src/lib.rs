@@ -16,6 +16,12 @@ mod locomotion_env;
 #[cfg(feature = "mujoco")]
 mod model_files;
 #[cfg(feature = "mujoco")]
+mod replay_buffer;
+#[cfg(feature = "mujoco")]
+mod sac_agent;
+#[cfg(feature = "mujoco")]
+mod sac_training;
+#[cfg(feature = "mujoco")]
 mod vector_evaluator;
 
 pub use d4rl_score::{normalized_score, ReferenceReturns};
@@ -27,3 +33,9 @@ pub use locomotion_env::{LocomotionEnv, RewardTerms, Step};
 pub use model_files::{assets_dir, model_path};
 #[cfg(feature = "mujoco")]
 pub use vector_evaluator::{evaluate, BatchPolicy, EpisodeOutcome, Evaluation};
+#[cfg(feature = "mujoco")]
+pub use replay_buffer::ReplayBuffer;
+#[cfg(feature = "mujoco")]
+pub use sac_agent::{PolicySample, SacAgent, SacLosses, SacNetConfig, SacPolicy};
+#[cfg(feature = "mujoco")]
+pub use sac_training::{evaluate_policy, read_snapshots, train_sac, SacConfig, Snapshot};

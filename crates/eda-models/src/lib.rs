@@ -32,9 +32,11 @@ mod noising;
 mod policy_input;
 mod pretrain;
 mod schedule;
+mod target_ema;
 mod time_embedding;
 mod training_state;
 mod trunk;
+mod twin_q;
 
 pub use action_box::{clip_to_box, squash_to_box};
 pub use adam::Adam;
@@ -52,4 +54,6 @@ pub use noise_predictor::NoisePredictor;
 pub use noising::{standard_normal, NoisedBatch, T_MIN};
 pub use pretrain::{pretrain, BehaviorData, DenoisingModel, LearningRateDecay, PretrainConfig};
 pub use schedule::VpSchedule;
+pub use target_ema::soft_update;
+pub use twin_q::TwinQ;
 pub use training_state::{load_training_state, save_training_state, TrainingCheckpoint, TrainingState};

@@ -1,9 +1,11 @@
-//! Two independent Q networks on `[s, a]`; their minimum counters overestimation.
+//! Two independent Q networks on `[s, a]` (IQL's and SAC's critics); their minimum counters
+//! overestimation.
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
-use eda_models::Mlp;
 use rand::Rng;
+
+use crate::Mlp;
 
 /// `Q1(s, a)`, `Q2(s, a)`: ReLU MLPs on the concatenated state and action.
 #[derive(Module, Debug)]
