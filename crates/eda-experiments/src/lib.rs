@@ -14,6 +14,8 @@ mod error;
 pub mod figures;
 pub mod report;
 pub mod results_store;
+#[cfg(feature = "mujoco")]
+pub mod sac_job;
 pub mod sweep;
 pub mod toy_runner;
 

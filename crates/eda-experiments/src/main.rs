@@ -71,6 +71,22 @@ enum Command {
         #[arg(long, default_value = "flex")]
         device: String,
     },
+    /// Train SAC online in a MuJoCo environment (resumes an interrupted run in --out).
+    #[cfg(feature = "mujoco")]
+    Sac {
+        /// hopper, halfcheetah or walker2d.
+        #[arg(long)]
+        env: String,
+        /// A YAML file of SacConfig fields (configs/sac/*.yaml); defaults otherwise.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Seed of the networks, the exploration and the episode resets.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Run folder: state, snapshots/, agent.ckpt, replay.parquet.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the speed table of models, critic and alignment (one run, this machine).
     Bench,
 }
@@ -196,6 +212,11 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let device = eda_models::device_from_name(&device)
                 .map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
             eda_experiments::critic_job::run_critic_job(&data, &job, seed, &out, &device).map(|_| ())
+        }
+        #[cfg(feature = "mujoco")]
+        Command::Sac { env, config, seed, out } => {
+            let config = eda_experiments::sac_job::load_sac_config(config.as_deref())?;
+            eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
         }
         Command::Bench => {
             let device = burn::tensor::Device::flex();

@@ -262,3 +262,56 @@ fn a_killed_critic_job_resumes_to_the_uninterrupted_result() {
     assert!(stderr(&output).contains("critic.yaml: iql.discount: must lie in [0, 1)"), "{}", stderr(&output));
     assert!(!dir.join("bad").exists(), "nothing is written for a bad config");
 }
+
+/// `eda sac` killed with SIGKILL at a random moment after its first saved state, then rerun:
+/// the final agent, snapshots and replay data equal those of an uninterrupted run.
+#[test]
+fn a_killed_sac_run_resumes_to_the_uninterrupted_result() {
+    use burn::tensor::{Device, Tensor, TensorData};
+    use eda_envs::SacAgent;
+    use rand::{Rng, SeedableRng};
+
+    let dir = scratch("sac");
+    let config = dir.join("sac.yaml");
+    std::fs::write(&config, "hidden: [32, 32]\nbatch_size: 64\nwarmup_steps: 400\ntotal_steps: 3000\neval_every: 1000\neval_episodes: 2\ncheckpoint_every: 200\n").unwrap();
+    let sac = |out: &Path| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_eda"));
+        command.args(["sac", "--env", "hopper", "--config", config.to_str().unwrap(), "--seed", "2", "--out", out.to_str().unwrap()]);
+        command
+    };
+    let whole = dir.join("whole");
+    let output = sac(&whole).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let killed = dir.join("killed");
+    let mut child = sac(&killed).stderr(Stdio::null()).spawn().unwrap();
+    let start = Instant::now();
+    while !killed.join("state.train").exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "SAC never saved its state");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let delay = rand_chacha::ChaCha8Rng::seed_from_u64(std::process::id() as u64).random_range(0..400);
+    std::thread::sleep(Duration::from_millis(delay));
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(!killed.join("agent.ckpt").exists(), "killed {delay} ms after the first save, before the end");
+    let output = sac(&killed).output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let manifest = |out: &Path| std::fs::read_to_string(out.join("snapshots/manifest.json")).unwrap();
+    assert_eq!(manifest(&killed), manifest(&whole), "killed {delay} ms after the first save");
+    let device = Device::flex();
+    let policy_output = |out: &Path| {
+        let agent: SacAgent = eda_models::checkpoint::load(&out.join("agent.ckpt"), &device).unwrap();
+        let states = Tensor::<2>::from_data(TensorData::new((0..33).map(|i| (i as f32 * 0.21).cos()).collect::<Vec<f32>>(), [3, 11]), &device);
+        (agent.policy().mean_action(states).into_data().iter::<f32>().collect::<Vec<f32>>(), agent.alpha())
+    };
+    assert!(policy_output(&killed) == policy_output(&whole), "the resumed agent differs (killed {delay} ms after the first save)");
+    let replay = |out: &Path| eda_data::Transitions::read_parquet(&out.join("replay.parquet")).unwrap();
+    assert_eq!(replay(&killed), replay(&whole));
+
+    std::fs::write(&config, "hidden: [32, 32]\nbatch: 64\n").unwrap();
+    let output = sac(&dir.join("bad")).output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("sac.yaml: batch: unknown field `batch`"), "{}", stderr(&output));
+}
