@@ -9,6 +9,8 @@
 //! and the libmujoco that `scripts/setup.sh` installs (from the PyPI wheel `mujoco==3.17.0`).
 
 mod d4rl_score;
+#[cfg(feature = "mujoco")]
+mod dataset_recipes;
 mod error;
 mod locomotion_task;
 #[cfg(feature = "mujoco")]
@@ -38,4 +40,6 @@ pub use replay_buffer::ReplayBuffer;
 #[cfg(feature = "mujoco")]
 pub use sac_agent::{PolicySample, SacAgent, SacLosses, SacNetConfig, SacPolicy};
 #[cfg(feature = "mujoco")]
-pub use sac_training::{evaluate_policy, read_snapshots, train_sac, SacConfig, Snapshot};
+pub use sac_training::{evaluate_policy, read_run_config, read_snapshots, train_sac, SacConfig, Snapshot};
+#[cfg(feature = "mujoco")]
+pub use dataset_recipes::{generate, medium_snapshot, DatasetCard, Recipe};

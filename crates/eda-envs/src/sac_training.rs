@@ -2,6 +2,7 @@
 //! snapshots evaluated along the way (the raw material of the D4RL recipes).
 //!
 //! Output folder:
+//! - `run.json`: the environment, seed and config (a resume must match them);
 //! - `state.train` (agent + Adam + RNG + step, eda-models' training-state format), with
 //!   `buffer-<step>.parquet` and `progress-<step>.json` beside it: written at the first episode
 //!   end after every `checkpoint_every` steps, buffer and progress first, the state last (the
@@ -179,6 +180,18 @@ pub fn train_sac(
     if final_path.exists() {
         return read_manifest(&manifest_path);
     }
+    // The run's config and seed are part of it: a resume with others would mix two runs.
+    let run_path = out.join("run.json");
+    let identity = serde_json::json!({"env": task.name(), "seed": seed, "config": config});
+    match std::fs::read(&run_path) {
+        Ok(bytes) => {
+            let saved: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| io(&run_path, e))?;
+            if saved != identity {
+                return Err(EnvError::Invalid { what: format!("{}: this folder holds a run of {saved}; refusing to continue it as {identity}", run_path.display()) });
+            }
+        }
+        Err(_) => write_atomic(&run_path, &serde_json::to_vec_pretty(&identity).expect("serialises")).map_err(model_error)?,
+    }
     let (mut agent, mut adam, mut rng, mut buffer, mut progress) = match load_training_state::<SacAgent>(&state_path, device, config.learning_rate).map_err(model_error)? {
         Some(state) => {
             let progress_path = out.join(format!("progress-{}.json", state.step));
@@ -289,6 +302,14 @@ fn save_state(out: &Path, agent: &SacAgent, adam: &Adam, rng: &ChaCha8Rng, buffe
     let state_path = out.join("state.train");
     save_training_state(&state_path, agent, adam, step, rng).map_err(|e| io(&state_path, e))?;
     remove_state_files(out, Some(step))
+}
+
+/// The config a run folder was trained with (its `run.json`).
+pub fn read_run_config(out: &Path) -> Result<SacConfig, EnvError> {
+    let path = out.join("run.json");
+    let bytes = std::fs::read(&path).map_err(|e| io(&path, e))?;
+    let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| io(&path, e))?;
+    serde_json::from_value(value["config"].clone()).map_err(|e| io(&path, e))
 }
 
 /// The snapshot series of a run folder (empty when none was taken yet).

@@ -77,6 +77,8 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
         train_sac(task, &tiny(), 7, &killed, &device, |step, _| assert!(step < kill_at, "killed"), |_| {}).ok();
     }));
     assert!(panicked.is_err() && killed.join("state.train").exists(), "killed at {kill_at} after a saved state");
+    let e = train_sac(task, &tiny(), 8, &killed, &device, |_, _| {}, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("run.json") && e.contains("refusing"), "a resume with another seed must be refused: {e}");
     let resumed = train_sac(task, &tiny(), 7, &killed, &device, |_, _| {}, |_| {}).unwrap();
     eprintln!("killed at step {kill_at}; snapshots {:?}", resumed.iter().map(|s| (s.step, s.return_mean)).collect::<Vec<_>>());
     assert_eq!(resumed, snapshots);

@@ -132,6 +132,25 @@ enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Generate a locomotion dataset by a D4RL recipe from a SAC run's snapshots, with its card.
+    #[cfg(feature = "mujoco")]
+    Generate {
+        /// <env>-<recipe>: hopper, halfcheetah or walker2d with random, medium, expert,
+        /// medium-replay or medium-expert, e.g. hopper-medium-replay.
+        name: String,
+        /// The SAC run folder (`eda sac --out`); not needed for random.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Transitions (medium-replay: as many as the agent saw up to the medium snapshot).
+        #[arg(long, default_value_t = 1_000_000)]
+        size: usize,
+        /// Seed of the rollouts.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The Parquet file to write; the card goes beside it as <out>.card.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print a transitions file's metadata and column statistics.
     Inspect {
         /// A Parquet transitions file.
@@ -202,6 +221,8 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
         Command::Data { command: DataCommand::D4rl { file, env, out } } => import(&file, &env, &out, "d4rl", eda_data::import_d4rl),
         #[cfg(feature = "hdf5")]
         Command::Data { command: DataCommand::Minari { file, env, out } } => import(&file, &env, &out, "minari", eda_data::import_minari),
+        #[cfg(feature = "mujoco")]
+        Command::Data { command: DataCommand::Generate { name, run, size, seed, out } } => generate_dataset(&name, run.as_deref(), size, seed, &out),
         Command::Data { command: DataCommand::Inspect { file } } => {
             let set = eda_data::Transitions::read_parquet(&file).map_err(|e| ExperimentError::Stage { stage: "inspect".into(), why: e.to_string() })?;
             print!("{}", inspect(&set));
@@ -235,6 +256,30 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
     }
+}
+
+/// `eda data generate`: a recipe's dataset and card, both written atomically.
+#[cfg(feature = "mujoco")]
+fn generate_dataset(name: &str, run: Option<&std::path::Path>, size: usize, seed: u64, out: &std::path::Path) -> Result<(), ExperimentError> {
+    let bad = |why: String| ExperimentError::Config { file: "<name>".into(), key: "name".into(), why };
+    let (task, recipe) = eda_envs::LocomotionTask::ALL
+        .into_iter()
+        .find_map(|t| name.strip_prefix(&format!("{t}-")).map(|r| (t, r)))
+        .ok_or_else(|| bad(format!("`{name}` is not <env>-<recipe> with env hopper, halfcheetah or walker2d")))?;
+    let recipe: eda_envs::Recipe = recipe.parse().map_err(|e: eda_envs::EnvError| bad(e.to_string()))?;
+    let run = match (run, recipe) {
+        (Some(run), _) => run,
+        (None, eda_envs::Recipe::Random) => std::path::Path::new("-"),
+        (None, _) => return Err(ExperimentError::Config { file: "--run".into(), key: "run".into(), why: format!("{recipe} needs the SAC run folder whose snapshots it rolls out") }),
+    };
+    eprintln!("data: generating {task}-{recipe} ({size} transitions, seed {seed}) from {} into {}", run.display(), out.display());
+    let (set, card) = eda_envs::generate(task, recipe, run, size, seed, &burn::tensor::Device::flex()).map_err(|e| ExperimentError::Stage { stage: "generate".into(), why: e.to_string() })?;
+    set.write_parquet(out).map_err(|e| ExperimentError::io(out, e))?;
+    let card_path = out.with_extension("card.json");
+    eda_models::checkpoint::write_atomic(&card_path, &serde_json::to_vec_pretty(&card).expect("the card serialises")).map_err(|e| ExperimentError::io(&card_path, e))?;
+    eprintln!("{}", serde_json::to_string_pretty(&card).expect("the card serialises"));
+    eprintln!("data: wrote {} and {}", out.display(), card_path.display());
+    Ok(())
 }
 
 /// Imports `file` with `importer` and writes it to `out` as Parquet transitions.
