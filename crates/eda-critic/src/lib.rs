@@ -9,6 +9,8 @@
 //! Training is a plain loop over minibatches of a [`eda_data::Transitions`] set, resumable
 //! from an in-stage checkpoint with the same trajectory as an uninterrupted run.
 
+#![warn(missing_docs)]
+
 mod awr;
 pub mod benchmark;
 mod critic;

@@ -8,6 +8,7 @@
 //!   stochastic policy for the training steps that led up to it (the policy at the end of each
 //!   interval stands for the policies that changed through it);
 //! - medium-expert: medium and expert together.
+//!
 //! Snapshot policies act stochastically (a seeded draw per step), as the data collectors did.
 
 use std::fmt;

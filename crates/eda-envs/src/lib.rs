@@ -8,6 +8,8 @@
 //! The task constants and scores build everywhere; the simulation needs the `mujoco` feature
 //! and the libmujoco that `scripts/setup.sh` installs (from the PyPI wheel `mujoco==3.17.0`).
 
+#![warn(missing_docs)]
+
 mod d4rl_score;
 #[cfg(feature = "mujoco")]
 mod dataset_recipes;
