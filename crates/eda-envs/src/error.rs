@@ -29,6 +29,14 @@ pub enum EnvError {
         /// What went wrong, and how to fix it.
         why: String,
     },
+    /// A config field with an unusable value.
+    #[error("invalid config: field `{field}`: {why}")]
+    Config {
+        /// The offending field.
+        field: String,
+        /// What was expected.
+        why: String,
+    },
     /// A policy or evaluator input that does not fit.
     #[error("{what}")]
     Invalid {

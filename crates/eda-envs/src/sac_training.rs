@@ -76,7 +76,7 @@ impl Default for SacConfig {
 impl SacConfig {
     /// Rejects impossible values, naming the field.
     pub fn validate(&self) -> Result<(), EnvError> {
-        let fail = |field: &str, why: &str| Err(EnvError::Invalid { what: format!("invalid SAC config: field `{field}`: {why}") });
+        let fail = |field: &str, why: &str| Err(EnvError::Config { field: field.into(), why: why.into() });
         for (field, value) in [("batch_size", self.batch_size), ("total_steps", self.total_steps), ("eval_every", self.eval_every), ("eval_episodes", self.eval_episodes), ("checkpoint_every", self.checkpoint_every)] {
             if value == 0 {
                 return fail(field, "must be at least 1");

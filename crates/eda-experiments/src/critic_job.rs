@@ -65,8 +65,8 @@ pub fn run_critic_job(data: &Path, job: &CriticJob, seed: u64, out: &Path, devic
         eprintln!("critic: {} exists; nothing to do (remove it to retrain)", final_path.display());
         return Ok(final_path);
     }
+    let set = Transitions::read_parquet(data).map_err(|e| ExperimentError::Stage { stage: "critic".into(), why: e.to_string() })?;
     std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
-    let set = Transitions::read_parquet(data).map_err(|e| ExperimentError::io(data, e))?;
     let meta = set.meta().clone();
     eprintln!(
         "critic: IQL on {} ({} transitions, |S| = {}, |A| = {}), {} steps x {}, expectile {}, into {}",

@@ -16,7 +16,10 @@ pub fn load_sac_config(path: Option<&Path>) -> Result<SacConfig, ExperimentError
     let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
     let value: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))?;
     let config: SacConfig = typed(path, "", value)?;
-    config.validate().map_err(|e| config_error(path, "-", e.to_string()))?;
+    config.validate().map_err(|e| match e {
+        eda_envs::EnvError::Config { field, why } => config_error(path, field, why),
+        other => config_error(path, "-", other.to_string()),
+    })?;
     Ok(config)
 }
 
