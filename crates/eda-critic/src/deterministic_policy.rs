@@ -4,7 +4,7 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{squash_to_box, Mlp, ModelError};
+use eda_models::{with_seeded_ids, squash_to_box, Mlp, ModelError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -51,7 +51,7 @@ impl DeterministicPolicy {
         }
         let sizes = [&[config.state_dim], config.hidden.as_slice(), &[config.action_dim]].concat();
         let net = Mlp::new(&sizes, &mut ChaCha8Rng::seed_from_u64(seed), device);
-        Ok(Self { net, config })
+        Ok(with_seeded_ids(Self { net, config }, "deterministic_policy", seed))
     }
 
     /// The configuration.

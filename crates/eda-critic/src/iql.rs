@@ -3,7 +3,7 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{soft_update, Mlp, ModelError, TwinQ};
+use eda_models::{with_seeded_ids, soft_update, Mlp, ModelError, TwinQ};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -56,7 +56,7 @@ impl Iql {
         // Same draws, new parameter ids: equal weights, but a separate module for the optimiser.
         let q_target = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut q_rng.clone(), device).no_grad();
         let value = Mlp::new(&[&[config.state_dim], config.hidden.as_slice(), &[1]].concat(), &mut rng, device);
-        Ok(Self { q, q_target, value, config })
+        Ok(with_seeded_ids(Self { q, q_target, value, config }, "iql", seed))
     }
 
     /// The shapes.

@@ -7,7 +7,7 @@ use burn::module::{Module, Param};
 use burn::tensor::activation::softplus;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{soft_update, Adam, Mlp, ModelError, TwinQ};
+use eda_models::{with_seeded_ids, soft_update, Adam, Mlp, ModelError, TwinQ};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -162,7 +162,7 @@ impl SacAgent {
         let q = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut rng, device);
         let q_target = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut q_rng.clone(), device).no_grad();
         let log_alpha = Param::from_tensor(Tensor::from_data(TensorData::new(vec![initial_temperature.ln() as f32], [1]), device));
-        Ok(Self { policy, q, q_target, log_alpha })
+        Ok(with_seeded_ids(Self { policy, q, q_target, log_alpha }, "sac_agent", seed))
     }
 
     /// The actor.

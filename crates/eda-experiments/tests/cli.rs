@@ -315,3 +315,32 @@ fn a_killed_sac_run_resumes_to_the_uninterrupted_result() {
     assert_eq!(output.status.code(), Some(2));
     assert!(stderr(&output).contains("sac.yaml: batch: unknown field `batch`"), "{}", stderr(&output));
 }
+
+/// The same config and seed twice: every cached artifact (checkpoints, samples, metrics,
+/// curves) and the report's summary and metrics table are byte for byte the same.
+#[test]
+fn the_same_config_and_seed_give_bit_identical_artifacts() {
+    let dir = scratch("determinism");
+    let body = format!("name: twice\ntasks: [moons, rings]\n{}\nreport: {{toy_grid: false}}\n", tiny(300, 100));
+    let config = write_config(&dir, "twice", &body);
+    for out in ["first", "second"] {
+        let output = run(&config, &dir, out);
+        assert!(output.status.success(), "{}", stderr(&output));
+    }
+    let files = |out: &str| {
+        let mut names: Vec<String> = std::fs::read_dir(dir.join(out).join("cache")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        names
+    };
+    let names = files("first");
+    assert_eq!(names, files("second"), "the two runs cached different stages");
+    assert!(names.iter().any(|n| n.ends_with(".ckpt")) && names.iter().any(|n| n.ends_with(".f32")), "{names:?}");
+    let read = |out: &str, path: &str| std::fs::read(dir.join(out).join(path)).unwrap();
+    for name in &names {
+        assert!(read("first", &format!("cache/{name}")) == read("second", &format!("cache/{name}")), "{name} differs between two runs");
+    }
+    for report in ["report/summary.csv", "report/metrics.parquet"] {
+        assert!(read("first", report) == read("second", report), "{report} differs between two runs");
+    }
+    println!("{} cached artifacts and the report identical across two runs", names.len());
+}

@@ -20,6 +20,7 @@ use crate::noising::NoisedBatch;
 use crate::schedule::VpSchedule;
 use crate::trunk::Trunk;
 use crate::ModelError;
+use crate::param_ids::with_seeded_ids;
 
 /// Everything needed to rebuild a [`Bdm`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -49,7 +50,7 @@ impl Bdm {
         let inputs = InputBranches::new(&config.net, &mut rng, device);
         let trunk = Trunk::new(&config.net, &mut rng, device);
         let head = Dense::new(config.net.hidden, 1, &mut rng, device);
-        Ok(Self { inputs, trunk, head, config })
+        Ok(with_seeded_ids(Self { inputs, trunk, head, config }, "bdm", seed))
     }
 
     /// The model's configuration.

@@ -16,6 +16,7 @@ use crate::noising::NoisedBatch;
 use crate::schedule::VpSchedule;
 use crate::trunk::Trunk;
 use crate::ModelError;
+use crate::param_ids::with_seeded_ids;
 
 /// Everything needed to rebuild an [`EpsNet`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -45,7 +46,7 @@ impl EpsNet {
         let inputs = InputBranches::new(&config.net, &mut rng, device);
         let trunk = Trunk::new(&config.net, &mut rng, device);
         let head = Dense::new(config.net.hidden, config.net.action_dim, &mut rng, device);
-        Ok(Self { inputs, trunk, head, config })
+        Ok(with_seeded_ids(Self { inputs, trunk, head, config }, "eps_net", seed))
     }
 
     /// The network's configuration.

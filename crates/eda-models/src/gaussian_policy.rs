@@ -12,6 +12,7 @@ use crate::mlp::Mlp;
 use crate::noising::standard_normal;
 use crate::policy_input::{input_width, policy_input};
 use crate::ModelError;
+use crate::param_ids::with_seeded_ids;
 
 const LOG_2PI: f64 = 1.837_877_066_409_345_5;
 
@@ -59,7 +60,7 @@ impl GaussianPolicy {
         let sizes = [vec![input_width(config.state_dim)], config.hidden.clone(), vec![config.action_dim]].concat();
         let mean = Mlp::new(&sizes, &mut rng, device);
         let log_std = Param::from_tensor(Tensor::zeros([config.action_dim], device));
-        Ok(Self { mean, log_std, config })
+        Ok(with_seeded_ids(Self { mean, log_std, config }, "gaussian_policy", seed))
     }
 
     /// The configuration.

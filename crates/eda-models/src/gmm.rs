@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::mlp::Mlp;
 use crate::policy_input::{input_width, policy_input};
 use crate::ModelError;
+use crate::param_ids::with_seeded_ids;
 
 const LOG_2PI: f64 = 1.837_877_066_409_345_5;
 
@@ -62,7 +63,7 @@ impl Gmm {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (k, a) = (config.components, config.action_dim);
         let sizes = [vec![input_width(config.state_dim)], config.hidden.clone(), vec![k + 2 * k * a]].concat();
-        Ok(Self { net: Mlp::new(&sizes, &mut rng, device), config })
+        Ok(with_seeded_ids(Self { net: Mlp::new(&sizes, &mut rng, device), config }, "gmm", seed))
     }
 
     /// The configuration.
