@@ -3,7 +3,9 @@
 //! MuJoCo locomotion for offline RL: Hopper-v5, HalfCheetah-v5 and Walker2d-v5 with exactly
 //! Gymnasium's semantics (model files, frame skip, observation, reward terms, health checks,
 //! reset noise, the 1000-step time limit as truncation), a vectorised evaluator that batches
-//! every live episode into one policy call, and D4RL normalised scores.
+//! every live episode into one policy call, and D4RL normalised scores; the data collector:
+//! SAC trained online with policy snapshots and exact resume, and the D4RL dataset recipes
+//! (random, medium, expert, medium-replay, medium-expert) rolled out from those snapshots.
 //!
 //! The task constants and scores build everywhere; the simulation needs the `mujoco` feature
 //! and the libmujoco that `scripts/setup.sh` installs (from the PyPI wheel `mujoco==3.17.0`).
@@ -30,7 +32,7 @@ mod vector_evaluator;
 
 pub use d4rl_score::{normalized_score, ReferenceReturns};
 pub use error::EnvError;
-pub use locomotion_task::{LocomotionTask, ResetNoise, EPISODE_LIMIT};
+pub use locomotion_task::{HealthyRanges, LocomotionTask, ResetNoise, EPISODE_LIMIT};
 #[cfg(feature = "mujoco")]
 pub use locomotion_env::{LocomotionEnv, RewardTerms, Step};
 #[cfg(feature = "mujoco")]
