@@ -40,6 +40,9 @@ fn python_steps_per_second(task: LocomotionTask) -> Option<f64> {
 }
 
 fn main() {
+    println!("SAC (Flex backend)\n");
+    print!("{}", eda_models::benchmark::markdown(&eda_envs::sac_timing::sac_rows(256, &burn::tensor::Device::flex())));
+    println!();
     println!("eda-envs benchmark ({STEPS} random-action steps per environment, resets included)\n");
     println!("| environment | Rust steps/s | Gymnasium steps/s | ratio |\n|---|---:|---:|---:|");
     for task in LocomotionTask::ALL {

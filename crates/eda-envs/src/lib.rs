@@ -42,7 +42,7 @@ pub use vector_evaluator::{evaluate, BatchPolicy, EpisodeOutcome, Evaluation};
 #[cfg(feature = "mujoco")]
 pub use replay_buffer::ReplayBuffer;
 #[cfg(feature = "mujoco")]
-pub use sac_agent::{PolicySample, SacAgent, SacLosses, SacNetConfig, SacPolicy};
+pub use sac_agent::{timing as sac_timing, PolicySample, SacAgent, SacLosses, SacNetConfig, SacPolicy};
 #[cfg(feature = "mujoco")]
 pub use sac_training::{evaluate_policy, read_run_config, read_snapshots, train_sac, SacConfig, Snapshot};
 #[cfg(feature = "mujoco")]

@@ -227,3 +227,55 @@ impl Checkpointable for SacAgent {
         Self::new(config, 1.0, 0, device)
     }
 }
+
+/// Timing of one SAC update, for the benchmark table (`cargo bench -p eda-envs`).
+pub mod timing {
+    use burn::tensor::{Device, Tensor};
+    use eda_models::benchmark::{time_median, BenchRow};
+    use eda_models::{standard_normal, Adam};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::{SacAgent, SacNetConfig, UpdateSettings};
+    use crate::replay_buffer::ReplayBatch;
+
+    /// Median ms of one update (critic, actor, temperature, target) at `batch` for |S| = 17,
+    /// |A| = 6 and 256-256 networks, and of one single-state action draw.
+    pub fn sac_rows(batch: usize, device: &Device) -> Vec<BenchRow> {
+        let ad = device.clone().autodiff();
+        let (s, a) = (17, 6);
+        let config = SacNetConfig { state_dim: s, action_dim: a, hidden: vec![256, 256], action_low: vec![-1.0; a], action_high: vec![1.0; a] };
+        let mut agent = Some(SacAgent::new(config, 1.0, 0, &ad).expect("valid"));
+        let mut adam = Adam::new(3e-4);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let settings = UpdateSettings { discount: 0.99, target_rate: 0.005, target_entropy: -(a as f64) };
+        let update = time_median(3, 15, || {
+            let batch = ReplayBatch {
+                states: standard_normal(batch, s, &mut rng, &ad),
+                actions: standard_normal(batch, a, &mut rng, &ad).clamp(-1.0, 1.0),
+                rewards: standard_normal(batch, 1, &mut rng, &ad).squeeze_dim(1),
+                next_states: standard_normal(batch, s, &mut rng, &ad),
+                dones: Tensor::zeros([batch], &ad),
+            };
+            let (eps_next, eps) = (standard_normal(batch_rows(&batch), a, &mut rng, &ad), standard_normal(batch_rows(&batch), a, &mut rng, &ad));
+            agent = Some(agent.take().unwrap().update(&mut adam, batch, eps_next, eps, settings).expect("finite").0);
+        });
+        let agent = agent.unwrap();
+        let act = time_median(10, 200, || {
+            let state = standard_normal(1, s, &mut rng, &ad);
+            let _ = agent.policy().sample_actions(state, standard_normal(1, a, &mut rng, &ad)).into_data();
+        });
+        let mlp = |i: usize, o: usize| (i * 256 + 256 * 256 + 256 * o) as f64;
+        // Critic: actor and target Q forwards on s', Q forward + backward; actor: actor and Q
+        // forwards + backward through both.
+        let macs = mlp(s, 2 * a) + 2.0 * mlp(s + a, 1) + 3.0 * 2.0 * mlp(s + a, 1) + 3.0 * (mlp(s, 2 * a) + 2.0 * mlp(s + a, 1));
+        vec![
+            BenchRow { name: format!("SAC update (critic, actor, alpha, target), batch {batch}"), millis: update, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None },
+            BenchRow { name: "SAC action draw, one state (autodiff device)".into(), millis: act, gflop: 2.0 * mlp(s, 2 * a) / 1e9, throughput: Some((1e3 / act, "actions/s")) },
+        ]
+    }
+
+    fn batch_rows(batch: &ReplayBatch) -> usize {
+        batch.states.dims()[0]
+    }
+}
