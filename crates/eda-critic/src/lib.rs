@@ -8,7 +8,9 @@
 //!
 //! Training is a plain loop over minibatches of a [`eda_data::Transitions`] set, resumable
 //! from an in-stage checkpoint with the same trajectory as an uninterrupted run.
-
+//!
+//! ## The crate's README (its example runs as a doc test)
+#![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
 mod awr;

@@ -9,6 +9,9 @@
 //!
 //! The task constants and scores build everywhere; the simulation needs the `mujoco` feature
 //! and the libmujoco that `scripts/setup.sh` installs (from the PyPI wheel `mujoco==3.17.0`).
+//!
+//! ## The crate's README (with `mujoco`, its example runs as a doc test)
+#![cfg_attr(feature = "mujoco", doc = include_str!("../README.md"))]
 
 #![warn(missing_docs)]
 
