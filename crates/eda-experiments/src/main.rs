@@ -88,7 +88,12 @@ enum Command {
         out: PathBuf,
     },
     /// Print the speed table of models, critic and alignment (one run, this machine).
-    Bench,
+    Bench {
+        /// Compute device: flex (default), or vulkan/ndarray where built with that feature; a
+        /// non-Flex device also reports its numerical agreement with Flex.
+        #[arg(long, default_value = "flex")]
+        device: String,
+    },
 }
 
 #[derive(Subcommand)]
@@ -239,10 +244,14 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let config = eda_experiments::sac_job::load_sac_config(config.as_deref())?;
             eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
         }
-        Command::Bench => {
-            let device = burn::tensor::Device::flex();
+        Command::Bench { device: name } => {
+            let device = eda_models::device_from_name(&name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
             let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-            println!("eda benchmark (models, critic, alignment), Flex backend, {threads} hardware threads\n");
+            println!("eda benchmark (models, critic, alignment), device {name}, {threads} hardware threads\n");
+            if name != "flex" {
+                let (energy, gradient) = eda_models::benchmark::agreement_with_flex(&eda_models::NetConfig::default(), 512, &device);
+                println!("agreement with flex (BDM, same weights, 512 inputs): max relative difference {energy:.2e} in energies, {gradient:.2e} in action-gradients\n");
+            }
             let mut rows = eda_models::benchmark::reference_table(&device);
             rows.extend(eda_critic::benchmark::reference_table(&device));
             rows.extend(eda_align::benchmark::reference_table(&device));

@@ -161,3 +161,27 @@ pub fn markdown(rows: &[BenchRow]) -> String {
     }
     out
 }
+
+/// The largest relative difference between `device` and the Flex CPU backend in a BDM's
+/// energies and action-gradients (the scores, up to `-sigma`) on fixed inputs, same weights.
+/// Returns `(energy, gradient)`.
+pub fn agreement_with_flex(net: &NetConfig, rows: usize, device: &Device) -> (f64, f64) {
+    use burn::tensor::TensorData;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let values = |n: usize, rng: &mut ChaCha8Rng| (0..n).map(|_| rand_distr::Distribution::<f32>::sample(&rand_distr::StandardNormal, rng)).collect::<Vec<f32>>();
+    let (actions, states) = (values(rows * net.action_dim, &mut rng), values(rows * net.state_dim, &mut rng));
+    let times: Vec<f32> = (0..rows).map(|i| 0.001 + 0.998 * i as f32 / rows as f32).collect();
+    let run = |device: &Device| {
+        let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, device).expect("valid");
+        let tensor = |v: &[f32], w: usize| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [rows, w]), device);
+        let s = (net.state_dim > 0).then(|| tensor(&states, net.state_dim));
+        let (energy, gradient) = model.energy_and_gradient(tensor(&actions, net.action_dim), s, tensor(&times, 1), &[]);
+        (energy.into_data().iter::<f32>().collect::<Vec<f32>>(), gradient.into_data().iter::<f32>().collect::<Vec<f32>>())
+    };
+    let (reference, other) = (run(&Device::flex()), run(device));
+    let worst = |a: &[f32], b: &[f32]| {
+        let scale = a.iter().map(|x| x.abs()).fold(0.0f32, f32::max).max(1e-12);
+        a.iter().zip(b).map(|(x, y)| ((x - y).abs() / x.abs().max(1e-3 * scale)) as f64).fold(0.0, f64::max)
+    };
+    (worst(&reference.0, &other.0), worst(&reference.1, &other.1))
+}

@@ -10,17 +10,23 @@ pub fn device_names() -> Vec<&'static str> {
     if cfg!(feature = "ndarray") {
         names.push("ndarray");
     }
+    if cfg!(feature = "vulkan") {
+        names.push("vulkan");
+    }
     names
 }
 
-/// The device called `name`: `flex` (the CPU default) or, when built with the `ndarray`
-/// feature, `ndarray`. GPU backends are added behind their own features.
+/// The device called `name`: `flex` (the CPU default), `ndarray` (with that feature) or
+/// `vulkan` (with that feature: burn's wgpu backend pinned to Vulkan).
 pub fn device_from_name(name: &str) -> Result<Device, ModelError> {
     match name {
         "flex" => Ok(Device::flex()),
         #[cfg(feature = "ndarray")]
         "ndarray" => Ok(Device::ndarray()),
         "ndarray" => Err(unavailable(name, "ndarray")),
+        // The first GPU the Vulkan loader offers (wgpu's adapter choice).
+        #[cfg(feature = "vulkan")]
+        "vulkan" => Ok(Device::vulkan(burn::tensor::DeviceKind::DefaultDevice)),
         "wgpu" | "vulkan" | "cuda" => Err(unavailable(name, name)),
         _ => Err(ModelError::Device { name: name.into(), why: format!("unknown; this build knows {}", device_names().join(", ")) }),
     }
