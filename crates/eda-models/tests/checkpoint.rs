@@ -96,3 +96,11 @@ fn tempdir() -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// The agreement check `eda bench --device` prints: on Flex itself the two runs must agree
+/// exactly (the model is a pure function of its seed, inputs are fixed).
+#[test]
+fn the_device_agreement_check_is_exact_on_the_same_backend() {
+    let net = eda_models::NetConfig { action_width: 32, state_width: 16, hidden: 80, blocks: 1, expansion: 2, ..eda_models::NetConfig::default() };
+    assert_eq!(eda_models::benchmark::agreement_with_flex(&net, 64, &burn::tensor::Device::flex()), (0.0, 0.0));
+}
