@@ -166,7 +166,6 @@ pub fn train_sac(
 ) -> Result<Vec<Snapshot>, EnvError> {
     config.validate()?;
     let snapshots_dir = out.join("snapshots");
-    std::fs::create_dir_all(&snapshots_dir).map_err(|e| io(&snapshots_dir, e))?;
     let state_path = out.join("state.train");
     let manifest_path = snapshots_dir.join("manifest.json");
     let model_error = |e: eda_models::ModelError| EnvError::Invalid { what: e.to_string() };
@@ -192,6 +191,7 @@ pub fn train_sac(
         }
         Err(_) => write_atomic(&run_path, &serde_json::to_vec_pretty(&identity).expect("serialises")).map_err(model_error)?,
     }
+    std::fs::create_dir_all(&snapshots_dir).map_err(|e| io(&snapshots_dir, e))?;
     let (mut agent, mut adam, mut rng, mut buffer, mut progress) = match load_training_state::<SacAgent>(&state_path, device, config.learning_rate).map_err(model_error)? {
         Some(state) => {
             let progress_path = out.join(format!("progress-{}.json", state.step));

@@ -178,7 +178,7 @@ fn every_bad_input_is_refused_with_file_and_field_and_no_output() {
     std::fs::create_dir_all(&sac_out).unwrap();
     let cfg = write("sac_ok.yaml", b"hidden: [8]\ntotal_steps: 10\nwarmup_steps: 5\n");
     std::fs::write(sac_out.join("run.json"), br#"{"env":"hopper","seed":0,"config":{}}"#).unwrap();
-    cases.push(Case { name: "sac_other_run", args: vec!["sac".into(), "--env".into(), "hopper".into(), "--config".into(), s(&cfg), "--out".into(), s(&sac_out)], message: vec!["run.json".into(), "refusing".into()], no_output: Some(sac_out.join("agent.ckpt")) });
+    cases.push(Case { name: "sac_other_run", args: vec!["sac".into(), "--env".into(), "hopper".into(), "--config".into(), s(&cfg), "--out".into(), s(&sac_out)], message: vec!["run.json".into(), "refusing".into()], no_output: Some(sac_out.join("snapshots")) });
 
     let failures: Vec<String> = cases.iter().filter_map(|c| check(c).err()).collect();
     println!("{} of {} bad inputs refused as required", cases.len() - failures.len(), cases.len());
