@@ -4,7 +4,7 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{with_seeded_ids, squash_to_box, Mlp, ModelError};
+use eda_models::{is_action_box, squash_to_box, with_seeded_ids, Mlp, ModelError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -45,7 +45,7 @@ impl DeterministicPolicy {
             return bad("state_dim/action_dim", "must both be at least 1");
         }
         if let Some((low, high)) = &config.action_box {
-            if low.len() != config.action_dim || high.len() != config.action_dim || low.iter().zip(high).any(|(l, h)| !(l < h)) {
+            if !is_action_box(low, high, config.action_dim) {
                 return bad("action_box", "needs |A| bounds with low < high");
             }
         }

@@ -7,7 +7,7 @@ use burn::module::{Module, Param};
 use burn::tensor::activation::softplus;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_models::checkpoint::Checkpointable;
-use eda_models::{with_seeded_ids, soft_update, Adam, Mlp, ModelError, TwinQ};
+use eda_models::{is_action_box, soft_update, with_seeded_ids, Adam, Mlp, ModelError, TwinQ};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -42,7 +42,7 @@ impl SacNetConfig {
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return bad("hidden", "needs at least one layer, each at least 1 wide");
         }
-        if self.action_low.len() != self.action_dim || self.action_high.len() != self.action_dim || self.action_low.iter().zip(&self.action_high).any(|(l, h)| !(l < h)) {
+        if !is_action_box(&self.action_low, &self.action_high, self.action_dim) {
             return bad("action_low/action_high", "need |A| bounds with low < high");
         }
         Ok(())

@@ -80,13 +80,23 @@ pub fn config_error(file: &Path, key: impl Into<String>, why: impl Into<String>)
     ExperimentError::Config { file: file.to_path_buf(), key: key.into(), why: why.into() }
 }
 
+/// Reads `path` as YAML, naming the file in errors.
+fn read_yaml(path: &Path) -> Result<Value, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
+    serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))
+}
+
+/// Reads `path` as YAML (no includes) and type-checks it as `T`, naming file and key in errors.
+pub fn load_typed<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
+    typed(path, "", read_yaml(path)?)
+}
+
 /// Reads a YAML file and merges its `include` chain (paths relative to the including file).
 fn read_merged(path: &Path, depth: usize) -> Result<Value, ExperimentError> {
     if depth > 8 {
         return Err(config_error(path, "include", "includes nest deeper than 8 files (a cycle?)"));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
-    let mut value: Value = serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))?;
+    let mut value = read_yaml(path)?;
     let Value::Mapping(map) = &mut value else {
         return Err(config_error(path, "-", "the top level must be a mapping of keys"));
     };

@@ -14,7 +14,7 @@ use eda_models::TrainingCheckpoint;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
 
-use crate::config::{config_error, typed};
+use crate::config::{config_error, load_typed};
 use crate::ExperimentError;
 
 /// The YAML of a critic job; every field has the reference default.
@@ -41,9 +41,7 @@ impl CriticJob {
     /// Reads and checks `path` (a missing file is an error; no file at all means defaults).
     pub fn load(path: Option<&Path>) -> Result<Self, ExperimentError> {
         let Some(path) = path else { return Ok(Self::default()) };
-        let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
-        let value: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))?;
-        let job: Self = typed(path, "", value)?;
+        let job: Self = load_typed(path)?;
         job.iql.validate().map_err(|e| match e {
             eda_critic::CriticError::Config { field, why } => config_error(path, format!("iql.{field}"), why),
             other => config_error(path, "iql", other.to_string()),

@@ -7,15 +7,13 @@ use burn::tensor::Device;
 use eda_envs::{train_sac, LocomotionTask, SacConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::config::{config_error, typed};
+use crate::config::{config_error, load_typed};
 use crate::ExperimentError;
 
 /// Reads a SAC config file (a missing `--config` means the reference defaults).
 pub fn load_sac_config(path: Option<&Path>) -> Result<SacConfig, ExperimentError> {
     let Some(path) = path else { return Ok(SacConfig::default()) };
-    let text = std::fs::read_to_string(path).map_err(|e| config_error(path, "-", format!("cannot read: {e}")))?;
-    let value: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))?;
-    let config: SacConfig = typed(path, "", value)?;
+    let config: SacConfig = load_typed(path)?;
     config.validate().map_err(|e| match e {
         eda_envs::EnvError::Config { field, why } => config_error(path, field, why),
         other => config_error(path, "-", other.to_string()),

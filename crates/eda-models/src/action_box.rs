@@ -2,6 +2,12 @@
 
 use burn::tensor::Tensor;
 
+/// Whether `(low, high)` is a box for `action_dim` actions: that many bounds, each `low < high`
+/// (false for NaN bounds).
+pub fn is_action_box(low: &[f32], high: &[f32], action_dim: usize) -> bool {
+    low.len() == action_dim && high.len() == action_dim && low.iter().zip(high).all(|(l, h)| l < h)
+}
+
 /// Clips each column `j` of `x` to `[low[j], high[j]]`.
 pub fn clip_to_box(x: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
     let device = x.device();

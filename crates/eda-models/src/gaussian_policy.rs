@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::action_box::{clip_to_box, squash_to_box};
+use crate::action_box::{clip_to_box, is_action_box, squash_to_box};
 use crate::mlp::Mlp;
 use crate::noising::standard_normal;
 use crate::policy_input::{input_width, policy_input};
@@ -52,7 +52,7 @@ impl GaussianPolicy {
             return Err(ModelError::Config { field: "action_dim".into(), why: "must be at least 1".into() });
         }
         if let Some((low, high)) = &config.action_box {
-            if low.len() != config.action_dim || high.len() != config.action_dim || low.iter().zip(high).any(|(l, h)| !(l < h)) {
+            if !is_action_box(low, high, config.action_dim) {
                 return Err(ModelError::Config { field: "action_box".into(), why: "needs |A| bounds with low < high".into() });
             }
         }

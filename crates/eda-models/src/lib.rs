@@ -39,7 +39,7 @@ mod training_state;
 mod trunk;
 mod twin_q;
 
-pub use action_box::{clip_to_box, squash_to_box};
+pub use action_box::{clip_to_box, is_action_box, squash_to_box};
 pub use adam::Adam;
 pub use bdm::{Bdm, BdmConfig};
 pub use dense::Dense;
