@@ -2,7 +2,8 @@
 //! snapshots evaluated along the way (the raw material of the D4RL recipes).
 //!
 //! Output folder:
-//! - `run.json`: the environment, seed and config (a resume must match them);
+//! - `run.json`: the environment, seed and config (a resume must match them, except for
+//!   `total_steps`: a run can be continued to a longer budget, even after it finished);
 //! - `state.train` (agent + Adam + RNG + step, eda-models' training-state format), with
 //!   `buffer-<step>.parquet` and `progress-<step>.json` beside it: written at the first episode
 //!   end after every `checkpoint_every` steps, buffer and progress first, the state last (the
@@ -10,8 +11,9 @@
 //!   environment's state never needs saving: the next episode starts from its seed.
 //! - `snapshots/policy-<step>.ckpt` and `snapshots/manifest.json`: the actor at every
 //!   `eval_every` steps (at the next episode end), its evaluated return and normalised score.
-//! - at the end, `agent.ckpt` (the final agent) and `replay.parquet` (everything it saw); the
-//!   resumable state is then removed, and a folder with `agent.ckpt` counts as finished.
+//! - at the end, `replay.parquet` (everything it saw) and then `agent.ckpt` (the final agent);
+//!   a folder with `agent.ckpt` has finished the budget in `run.json`. The last saved state
+//!   stays, for a longer budget.
 
 use std::path::Path;
 
@@ -175,21 +177,40 @@ pub fn train_sac(
     let net = SacNetConfig { state_dim: task.observation_dim(), action_dim: task.action_dim(), hidden: config.hidden.clone(), action_low: low.clone(), action_high: high.clone() };
     let settings = UpdateSettings { discount: config.discount, target_rate: config.target_rate, target_entropy: -(task.action_dim() as f64) };
 
+    // The run's config and seed are part of it: a resume with others would mix two runs. The
+    // budget is not: a run may be given more steps (or fewer, while it has not passed them).
     let final_path = out.join("agent.ckpt");
-    if final_path.exists() {
-        return read_manifest(&manifest_path);
-    }
-    // The run's config and seed are part of it: a resume with others would mix two runs.
     let run_path = out.join("run.json");
-    let identity = serde_json::json!({"env": task.name(), "seed": seed, "config": config});
-    match std::fs::read(&run_path) {
+    let identity = |c: &SacConfig| serde_json::json!({"env": task.name(), "seed": seed, "config": SacConfig { total_steps: 0, ..c.clone() }});
+    let saved_budget = match std::fs::read(&run_path) {
         Ok(bytes) => {
             let saved: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| io(&run_path, e))?;
-            if saved != identity {
-                return Err(EnvError::Invalid { what: format!("{}: this folder holds a run of {saved}; refusing to continue it as {identity}", run_path.display()) });
+            let saved_config: SacConfig = serde_json::from_value(saved["config"].clone()).map_err(|e| io(&run_path, e))?;
+            let saved_identity = serde_json::json!({"env": saved["env"], "seed": saved["seed"], "config": SacConfig { total_steps: 0, ..saved_config.clone() }});
+            if saved_identity != identity(config) {
+                return Err(EnvError::Invalid { what: format!("{}: this folder holds a run of {saved}; refusing to continue it as {}", run_path.display(), identity(config)) });
+            }
+            Some(saved_config.total_steps)
+        }
+        Err(_) => None,
+    };
+    if final_path.exists() {
+        match saved_budget {
+            Some(done) if done == config.total_steps => return read_manifest(&manifest_path),
+            Some(done) if done > config.total_steps => {
+                return Err(EnvError::Invalid { what: format!("{}: the run finished at {done} steps; it cannot be cut to total_steps {}", run_path.display(), config.total_steps) })
+            }
+            // A longer budget: go on from the last saved state, replaying the steps after it.
+            _ => {
+                for finished in [&final_path, &out.join("replay.parquet")] {
+                    std::fs::remove_file(finished).map_err(|e| io(finished, e))?;
+                }
             }
         }
-        Err(_) => write_atomic(&run_path, &serde_json::to_vec_pretty(&identity).expect("serialises")).map_err(model_error)?,
+    }
+    if saved_budget != Some(config.total_steps) {
+        let record = serde_json::json!({"env": task.name(), "seed": seed, "config": config});
+        write_atomic(&run_path, &serde_json::to_vec_pretty(&record).expect("serialises")).map_err(model_error)?;
     }
     std::fs::create_dir_all(&snapshots_dir).map_err(|e| io(&snapshots_dir, e))?;
     let (mut agent, mut adam, mut rng, mut buffer, mut progress) = match load_training_state::<SacAgent>(&state_path, device, config.learning_rate).map_err(model_error)? {
@@ -198,6 +219,9 @@ pub fn train_sac(
             let progress: Progress = serde_json::from_slice(&std::fs::read(&progress_path).map_err(|e| io(&progress_path, e))?).map_err(|e| io(&progress_path, e))?;
             let buffer_path = out.join(format!("buffer-{}.parquet", state.step));
             let set = Transitions::read_parquet(&buffer_path).map_err(|e| io(&buffer_path, e))?;
+            if state.step > config.total_steps {
+                return Err(EnvError::Invalid { what: format!("{}: the saved state is at step {}, past total_steps {}", state_path.display(), state.step, config.total_steps) });
+            }
             (state.model, state.adam, state.rng, ReplayBuffer::from_transitions(&set, state.step)?, progress)
         }
         None => (
@@ -261,11 +285,11 @@ pub fn train_sac(
             observation = env.reset(episode_seed(seed, progress.episodes));
         }
     }
-    // The final agent is the run's result; the resumable state has served its purpose.
-    eda_models::checkpoint::save(&agent, &final_path).map_err(model_error)?;
+    // The final agent is the run's result. The last saved state stays, so that a longer budget
+    // can continue the run (replaying from that state gives the same steps again).
     let final_buffer = out.join("replay.parquet");
     buffer.to_transitions(buffer_meta(task, seed))?.write_parquet(&final_buffer).map_err(|e| io(&final_buffer, e))?;
-    remove_state_files(out, None)?;
+    eda_models::checkpoint::save(&agent, &final_path).map_err(model_error)?;
     Ok(snapshots)
 }
 
@@ -276,14 +300,14 @@ fn read_manifest(path: &Path) -> Result<Vec<Snapshot>, EnvError> {
     }
 }
 
-/// Removes buffer/progress pairs other than `keep`'s (all of them and the state with `None`).
-fn remove_state_files(out: &Path, keep: Option<usize>) -> Result<(), EnvError> {
+/// Removes buffer/progress pairs other than `keep`'s.
+fn remove_state_files(out: &Path, keep: usize) -> Result<(), EnvError> {
     for entry in std::fs::read_dir(out).map_err(|e| io(out, e))?.flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
         let step = [("buffer-", ".parquet"), ("progress-", ".json")]
             .iter()
             .find_map(|(p, s)| name.strip_prefix(p).and_then(|r| r.strip_suffix(s)).and_then(|n| n.parse::<usize>().ok()));
-        if (step.is_some() && step != keep) || (keep.is_none() && name == "state.train") {
+        if step.is_some_and(|s| s != keep) {
             let _ = std::fs::remove_file(entry.path());
         }
     }
@@ -301,7 +325,7 @@ fn save_state(out: &Path, agent: &SacAgent, adam: &Adam, rng: &ChaCha8Rng, buffe
     write_atomic(&progress_path, &serde_json::to_vec(progress).expect("progress serialises")).map_err(|e| io(&progress_path, e))?;
     let state_path = out.join("state.train");
     save_training_state(&state_path, agent, adam, step, rng).map_err(|e| io(&state_path, e))?;
-    remove_state_files(out, Some(step))
+    remove_state_files(out, step)
 }
 
 /// The config a run folder was trained with (its `run.json`).

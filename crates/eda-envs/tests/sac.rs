@@ -1,5 +1,6 @@
 //! SAC: the tanh-Gaussian log-density against the change-of-variables formula in f64, and a
-//! training run interrupted at a random step and resumed, against an uninterrupted one.
+//! training run interrupted at a random step and resumed, and one finished on a shorter budget
+//! and extended, against an uninterrupted one.
 #![cfg(feature = "mujoco")]
 
 use burn::module::Module;
@@ -83,7 +84,6 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     eprintln!("killed at step {kill_at}; snapshots {:?}", resumed.iter().map(|s| (s.step, s.return_mean)).collect::<Vec<_>>());
     assert_eq!(resumed, snapshots);
     assert_eq!(read_snapshots(&killed).unwrap(), snapshots);
-    assert!(!killed.join("state.train").exists(), "the resumable state is removed at the end");
 
     let plain = Device::flex();
     let outputs = |dir: &std::path::Path| {
@@ -96,4 +96,15 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     let replay = |dir: &std::path::Path| eda_data::Transitions::read_parquet(&dir.join("replay.parquet")).unwrap();
     assert_eq!(replay(&killed), replay(&whole));
     assert_eq!(replay(&whole).len(), 2500);
+
+    // A shorter budget that finishes, then the longer one: the same run as the whole one.
+    let extended = scratch("extended");
+    let short = SacConfig { total_steps: 1600, ..tiny() };
+    train_sac(task, &short, 7, &extended, &device, |_, _| {}, |_| {}).unwrap();
+    assert_eq!(replay(&extended).len(), 1600);
+    let e = train_sac(task, &SacConfig { total_steps: 1000, ..tiny() }, 7, &extended, &device, |_, _| {}, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("finished at 1600"), "a finished run cannot be cut: {e}");
+    assert_eq!(train_sac(task, &tiny(), 7, &extended, &device, |_, _| {}, |_| {}).unwrap(), snapshots);
+    assert!(outputs(&extended) == outputs(&whole), "the extended agent differs");
+    assert_eq!(replay(&extended), replay(&whole));
 }

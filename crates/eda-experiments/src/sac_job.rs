@@ -24,10 +24,6 @@ pub fn load_sac_config(path: Option<&Path>) -> Result<SacConfig, ExperimentError
 /// Trains (or continues) SAC on `env` into `out`.
 pub fn run_sac_job(env: &str, config: &SacConfig, seed: u64, out: &Path, device: &Device) -> Result<(), ExperimentError> {
     let task: LocomotionTask = env.parse().map_err(|e: eda_envs::EnvError| config_error(Path::new("--env"), "env", e.to_string()))?;
-    if out.join("agent.ckpt").exists() {
-        eprintln!("sac: {} is finished (agent.ckpt exists); snapshots in {}", out.display(), out.join("snapshots").display());
-        return Ok(());
-    }
     eprintln!(
         "sac: {} for {} steps (warm-up {}, batch {}), seed {seed}, into {} (resumes from its saved state)",
         task.gymnasium_id(),
