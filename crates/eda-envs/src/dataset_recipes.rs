@@ -20,7 +20,7 @@ use eda_data::{episode_returns, TransitionColumns, Transitions, TransitionsMeta}
 use eda_models::standard_normal;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::sac_training::{read_run_config, read_snapshots};
 use crate::{normalized_score, EnvError, LocomotionEnv, LocomotionTask, SacPolicy, Snapshot};
@@ -70,7 +70,7 @@ impl FromStr for Recipe {
 }
 
 /// What a generated dataset is: its size, episodes and returns.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DatasetCard {
     /// e.g. `hopper-medium`.
     pub name: String,

@@ -98,3 +98,13 @@ mod tests {
         assert_eq!(mismatches, 0, "{mismatches} of {} values changed in the round trip", values.len());
     }
 }
+
+/// Records a stage's wall time (seconds, as text).
+pub fn write_seconds(path: &Path, seconds: f64) -> Result<(), ExperimentError> {
+    write_atomic(path, format!("{seconds:.1}\n").as_bytes())
+}
+
+/// A stage's recorded wall time; `None` when it was not recorded.
+pub fn read_seconds(path: &Path) -> Option<f64> {
+    std::fs::read_to_string(path).ok()?.trim().parse().ok()
+}

@@ -92,7 +92,7 @@ pub fn load_typed<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Expe
 }
 
 /// Reads a YAML file and merges its `include` chain (paths relative to the including file).
-fn read_merged(path: &Path, depth: usize) -> Result<Value, ExperimentError> {
+pub(crate) fn read_merged(path: &Path, depth: usize) -> Result<Value, ExperimentError> {
     if depth > 8 {
         return Err(config_error(path, "include", "includes nest deeper than 8 files (a cycle?)"));
     }

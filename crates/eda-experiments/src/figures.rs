@@ -159,7 +159,7 @@ fn finite_range(values: &[f64]) -> (f64, f64) {
 }
 
 /// One line of an ablation chart: (x, mean, std) per swept value.
-type Series = Vec<(f64, f64, f64)>;
+pub(crate) type Series = Vec<(f64, f64, f64)>;
 
 /// Lines keyed by task and every other swept field, points over `axis`.
 fn ablation_series(records: &[RunRecord], axis: &str, metric: &str) -> BTreeMap<(usize, String), (String, Series)> {
@@ -195,16 +195,24 @@ fn ablation_series(records: &[RunRecord], axis: &str, metric: &str) -> BTreeMap<
         .collect()
 }
 
-fn draw_ablation<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, axis: &str, records: &[RunRecord]) -> Result<(), String> {
+/// One panel of a line chart: labelled lines with error bars over a swept value.
+pub(crate) struct Panel {
+    /// The y axis' label.
+    pub y_label: String,
+    /// (label, points) per line.
+    pub lines: Vec<(String, Series)>,
+}
+
+/// Panels side by side, x on a log scale (the swept values are K, beta or a data fraction).
+fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, axis: &str, panels: &[Panel]) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root.titled(&format!("Ablation over {axis} (mean ± std over seeds)"), ("sans-serif", 22)).map_err(|e| e.to_string())?;
-    let halves = root.split_evenly((1, 2));
-    for (area, (metric, label)) in halves.iter().zip([("aligned_tv_target", "aligned TV to target"), ("gap_closed", "mean-energy gap closed")]) {
-        let series = ablation_series(records, axis, metric);
-        let xs: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().map(|p| p.0)).collect();
+    let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((1, panels.len().max(1)));
+    for (area, panel) in areas.iter().zip(panels) {
+        let xs: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().map(|p| p.0)).collect();
         let (lo, hi) = finite_range(&xs);
         let (lo, hi) = if lo > 0.0 { (lo, hi) } else { (1e-3, 1.0) };
-        let ys: Vec<f64> = series.values().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
+        let ys: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
         let (ylo, yhi) = finite_range(&ys);
         let (ylo, yhi) = (ylo.min(0.0), yhi.max(0.1) * 1.1);
         let mut chart = ChartBuilder::on(area)
@@ -213,8 +221,8 @@ fn draw_ablation<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, axis: &str, r
             .y_label_area_size(55)
             .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), ylo..yhi)
             .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(axis).y_desc(label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
-        for (i, (name, points)) in series.values().enumerate() {
+        chart.configure_mesh().x_desc(axis).y_desc(&panel.y_label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+        for (i, (name, points)) in panel.lines.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
             chart
                 .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
@@ -230,14 +238,24 @@ fn draw_ablation<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, axis: &str, r
     root.present().map_err(|e| e.to_string())
 }
 
+/// Writes `<stem>.png` and `<stem>.svg` (600 pixels wide per panel) into `folder`.
+pub(crate) fn write_panels(folder: &Path, stem: &str, title: &str, axis: &str, panels: &[Panel]) -> Result<(), ExperimentError> {
+    ensure_font()?;
+    let size = (600 * panels.len().max(1) as u32, 500);
+    let png = Staged::new(folder.join(format!("{stem}.png")));
+    png.done(draw_panels(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, axis, panels))?;
+    let svg = Staged::new(folder.join(format!("{stem}.svg")));
+    svg.done(draw_panels(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, axis, panels))
+}
+
 /// Writes `ablation_<axis>.png` and `.svg` into `folder`.
 pub fn write_ablation(records: &[RunRecord], axis: &str, folder: &Path) -> Result<(), ExperimentError> {
-    ensure_font()?;
+    let panels: Vec<Panel> = [("aligned_tv_target", "aligned TV to target"), ("gap_closed", "mean-energy gap closed")]
+        .into_iter()
+        .map(|(metric, label)| Panel { y_label: label.into(), lines: ablation_series(records, axis, metric).into_values().collect() })
+        .collect();
     let stem = format!("ablation_{}", axis.replace('.', "_"));
-    let png = Staged::new(folder.join(format!("{stem}.png")));
-    png.done(draw_ablation(BitMapBackend::new(&png.temporary, (1200, 500)).into_drawing_area(), axis, records))?;
-    let svg = Staged::new(folder.join(format!("{stem}.svg")));
-    svg.done(draw_ablation(SVGBackend::new(&svg.temporary, (1200, 500)).into_drawing_area(), axis, records))
+    write_panels(folder, &stem, &format!("Ablation over {axis} (mean ± std over seeds)"), axis, &panels)
 }
 
 fn draw_curves<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, records: &[RunRecord]) -> Result<(), String> {

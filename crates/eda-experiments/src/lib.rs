@@ -15,6 +15,12 @@ pub mod figures;
 pub mod report;
 pub mod results_store;
 #[cfg(feature = "mujoco")]
+pub mod locomotion_config;
+#[cfg(feature = "mujoco")]
+pub mod locomotion_report;
+#[cfg(feature = "mujoco")]
+pub mod locomotion_runner;
+#[cfg(feature = "mujoco")]
 pub mod sac_job;
 pub mod sweep;
 pub mod toy_runner;

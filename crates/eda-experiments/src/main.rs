@@ -167,6 +167,10 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
     match cli.command {
         Command::Run { config, out, results, seeds, device, workers, dry_run } => {
             let start = Instant::now();
+            #[cfg(feature = "mujoco")]
+            if eda_experiments::locomotion_config::is_locomotion(&config)? {
+                return run_locomotion(&config, out, results, &seeds, &device, workers, dry_run);
+            }
             let experiment = LoadedExperiment::load(&config)?;
             let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
             let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
@@ -204,6 +208,18 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
         Command::Report { out } => {
+            #[cfg(feature = "mujoco")]
+            if eda_experiments::locomotion_report::LocomotionIndex::path(&out).exists() {
+                let index: eda_experiments::locomotion_report::LocomotionIndex = serde_json::from_slice(
+                    &std::fs::read(eda_experiments::locomotion_report::LocomotionIndex::path(&out)).map_err(|e| ExperimentError::io(&out, e))?,
+                )
+                .map_err(|e| ExperimentError::io(&out, e))?;
+                let records = index.records(&out)?;
+                for path in eda_experiments::locomotion_report::write_locomotion_report(&index, &records)? {
+                    eprintln!("wrote {}", path.display());
+                }
+                return Ok(());
+            }
             let index = ExperimentIndex::load(&out)?;
             let records = index.records(&out)?;
             for path in write_report(&index, &records)? {
@@ -268,6 +284,36 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
 }
 
 /// `eda data generate`: a recipe's dataset and card, both written atomically.
+/// `eda run` on a locomotion experiment (a file with a `locomotion` section).
+#[cfg(feature = "mujoco")]
+fn run_locomotion(config: &std::path::Path, out: Option<PathBuf>, results: Option<PathBuf>, seeds: &[u64], device: &str, workers: Option<usize>, dry_run: bool) -> Result<(), ExperimentError> {
+    use eda_experiments::locomotion_config::LocomotionExperiment;
+    use eda_experiments::locomotion_report::{write_locomotion_report, LocomotionIndex};
+    use eda_experiments::locomotion_runner::{run_locomotion_experiment, LocomotionOptions};
+    let start = Instant::now();
+    let (experiment, runs) = LocomotionExperiment::load(config, (!seeds.is_empty()).then_some(seeds))?;
+    let device = eda_models::device_from_name(device).map_err(|e| ExperimentError::Config { file: config.to_path_buf(), key: "--device".into(), why: e.to_string() })?;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&experiment.name));
+    let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
+    let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let log = Log::default();
+    log.line(format!("{}: {} locomotion runs, cache {}, report {}", config.display(), runs.len(), out.display(), results.display()));
+    if dry_run {
+        for run in &runs {
+            log.line(format!("{}: methods {:?}", run.id, run.config.methods.iter().map(|m| m.name()).collect::<Vec<_>>()));
+        }
+        return Ok(());
+    }
+    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), workers, device }, &log)?;
+    let index = LocomotionIndex { name: experiment.name.clone(), config_file: config.to_path_buf(), results, runs: records.iter().map(|r| r.id.clone()).collect(), ablation: experiment.ablation.clone() };
+    index.save(&out)?;
+    for path in write_locomotion_report(&index, &records)? {
+        log.line(format!("wrote {}", path.display()));
+    }
+    log.line(format!("done in {:.1?}", start.elapsed()));
+    Ok(())
+}
+
 #[cfg(feature = "mujoco")]
 fn generate_dataset(name: &str, run: Option<&std::path::Path>, size: usize, seed: u64, out: &std::path::Path) -> Result<(), ExperimentError> {
     let bad = |why: String| ExperimentError::Config { file: "<name>".into(), key: "name".into(), why };

@@ -24,7 +24,7 @@ pub struct RunSpec {
 }
 
 /// Writes `value` at the dotted `path` of a mapping, creating mappings on the way.
-fn set_path(root: &mut Value, path: &str, value: Value) -> Result<(), String> {
+pub(crate) fn set_path(root: &mut Value, path: &str, value: Value) -> Result<(), String> {
     let mut node = root;
     let parts: Vec<&str> = path.split('.').collect();
     for (i, part) in parts.iter().enumerate() {
@@ -48,13 +48,10 @@ fn short(value: &Value) -> String {
     }
 }
 
-/// Expands the experiment into its runs; `seeds` replaces the file's seed list when given.
-pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Vec<RunSpec>, ExperimentError> {
-    let file = &experiment.path;
-    let config = &experiment.config;
-    let seeds = seeds.unwrap_or(&config.seeds);
+/// The Cartesian product of the sweep lists, one map of field -> value per combination.
+pub(crate) fn combinations(sweep: &BTreeMap<String, Vec<Value>>) -> Vec<BTreeMap<String, Value>> {
     let mut combinations: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
-    for (key, values) in &config.sweep {
+    for (key, values) in sweep {
         combinations = combinations
             .into_iter()
             .flat_map(|combo| {
@@ -66,6 +63,20 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
             })
             .collect();
     }
+    combinations
+}
+
+/// `-<field>=<value>` for each swept value (the last part of a dotted field), for run names.
+pub(crate) fn run_suffix(combo: &BTreeMap<String, Value>) -> String {
+    combo.iter().map(|(key, value)| format!("-{}={}", key.rsplit('.').next().unwrap_or(key), short(value))).collect()
+}
+
+/// Expands the experiment into its runs; `seeds` replaces the file's seed list when given.
+pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Vec<RunSpec>, ExperimentError> {
+    let file = &experiment.path;
+    let config = &experiment.config;
+    let seeds = seeds.unwrap_or(&config.seeds);
+    let combinations = combinations(&config.sweep);
     let mut runs = Vec::new();
     let mut digests: std::collections::HashMap<std::path::PathBuf, String> = std::collections::HashMap::new();
     for &task in &config.tasks {
@@ -103,10 +114,7 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                     AlignError::Config { field, why } => mention_sweep(config_error(file, format!("toy.{field}"), why), combo),
                     other => config_error(file, "toy", other.to_string()),
                 })?;
-                let mut id = format!("{}-seed{seed}", task.name());
-                for (key, value) in combo {
-                    id.push_str(&format!("-{}={}", key.rsplit('.').next().unwrap_or(key), short(value)));
-                }
+                let id = format!("{}-seed{seed}{}", task.name(), run_suffix(combo));
                 runs.push(RunSpec { id, toy, swept: combo.clone(), dataset_digest });
             }
         }

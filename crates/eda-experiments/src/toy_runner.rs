@@ -14,11 +14,12 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 use eda_align::toy_pipeline::{align_toy, pretrain_toy_behavior, sample_toy_model, toy_alignment_set, toy_dataset, toy_reference, ToyConfig, ToyResult};
-use eda_models::{checkpoint, Bdm, TrainingCheckpoint};
+use eda_models::checkpoint::{self, Checkpointable};
+use eda_models::{Bdm, TrainingCheckpoint};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use crate::artifact_cache::{read_json, read_points, stage_key, write_json, write_points, ArtifactCache};
+use crate::artifact_cache::{read_json, read_points, stage_key, write_json, write_points, write_seconds, ArtifactCache};
 use crate::sweep::RunSpec;
 use crate::ExperimentError;
 
@@ -159,7 +160,7 @@ impl Log {
         }
     }
 
-    fn bar(&self, prefix: String, steps: usize) -> ProgressBar {
+    pub(crate) fn bar(&self, prefix: String, steps: usize) -> ProgressBar {
         let bar = self.bars.add(ProgressBar::new(steps as u64));
         let style = ProgressStyle::with_template("{prefix:>28} [{bar:30}] {pos}/{len} {per_sec} ETA {eta} loss {msg}")
             .expect("a valid template")
@@ -171,7 +172,7 @@ impl Log {
 }
 
 /// Runs `job` on every item with up to `workers` threads; the first error wins.
-fn parallel<T: Sync, R: Send>(items: &[T], workers: usize, job: impl Fn(&T) -> Result<R, ExperimentError> + Sync) -> Result<Vec<R>, ExperimentError> {
+pub(crate) fn parallel<T: Sync, R: Send>(items: &[T], workers: usize, job: impl Fn(&T) -> Result<R, ExperimentError> + Sync) -> Result<Vec<R>, ExperimentError> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<R, ExperimentError>>>> = Mutex::new((0..items.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -200,34 +201,52 @@ fn parallel<T: Sync, R: Send>(items: &[T], workers: usize, job: impl Fn(&T) -> R
     Ok(out)
 }
 
-/// The distinct items of `runs` under `key`, first occurrence kept.
-fn distinct<'a>(runs: &'a [(RunSpec, RunKeys)], key: impl Fn(&RunKeys) -> &String) -> Vec<&'a (RunSpec, RunKeys)> {
+/// The distinct items under `key`, first occurrence kept.
+pub(crate) fn distinct_by<T>(items: &[T], key: impl Fn(&T) -> String) -> Vec<&T> {
     let mut seen = std::collections::BTreeSet::new();
-    runs.iter().filter(|(_, keys)| seen.insert(key(keys).clone())).collect()
+    items.iter().filter(|item| seen.insert(key(item))).collect()
 }
 
-fn stage_failed(stage: &str, id: &str, error: impl std::fmt::Display) -> ExperimentError {
+fn distinct<'a>(runs: &'a [(RunSpec, RunKeys)], key: impl Fn(&RunKeys) -> &String) -> Vec<&'a (RunSpec, RunKeys)> {
+    distinct_by(runs, |(_, keys)| key(keys).clone())
+}
+
+pub(crate) fn stage_failed(stage: &str, id: &str, error: impl std::fmt::Display) -> ExperimentError {
     ExperimentError::Stage { stage: format!("{stage} [{id}]"), why: error.to_string() }
 }
 
 /// A stage that trains one model: cached as `<name>-<key>.ckpt` plus its loss curve in
 /// `<name>-<key>.json`, written after the checkpoint (the JSON marks the stage as done).
-struct TrainingStage<'a> {
-    cache: &'a ArtifactCache,
-    log: &'a Log,
-    name: &'static str,
-    key: &'a str,
-    run: &'a str,
+pub(crate) struct TrainingStage<'a> {
+    pub(crate) cache: &'a ArtifactCache,
+    pub(crate) log: &'a Log,
+    pub(crate) name: &'static str,
+    pub(crate) key: &'a str,
+    pub(crate) run: &'a str,
 }
 
 impl TrainingStage<'_> {
     /// Trains with `train` (which reports each step's loss) unless cached; true if it trained.
-    fn run(
+    pub(crate) fn run<M: Module + Checkpointable>(
         &self,
         label: String,
         steps: usize,
         curve_every: usize,
-        train: impl FnOnce(&TrainingCheckpoint, &mut dyn FnMut(usize, f64)) -> Result<Bdm, String>,
+        train: impl FnOnce(&TrainingCheckpoint, &mut dyn FnMut(usize, f64)) -> Result<M, String>,
+    ) -> Result<bool, ExperimentError> {
+        self.run_saving(label, steps, curve_every, |checkpoint, on_step, model_path| {
+            let model = train(checkpoint, on_step)?;
+            checkpoint::save(&model.valid(), model_path).map_err(|e| e.to_string())
+        })
+    }
+
+    /// [`TrainingStage::run`] where `train` saves the model to the path it is given itself.
+    pub(crate) fn run_saving(
+        &self,
+        label: String,
+        steps: usize,
+        curve_every: usize,
+        train: impl FnOnce(&TrainingCheckpoint, &mut dyn FnMut(usize, f64), &Path) -> Result<(), String>,
     ) -> Result<bool, ExperimentError> {
         let done = self.cache.path(self.name, self.key, "json");
         let model_path = self.cache.path(self.name, self.key, "ckpt");
@@ -247,9 +266,10 @@ impl TrainingStage<'_> {
         };
         // In-stage state every ~10 % of the steps: a kill loses at most that much work.
         let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every: (steps / 10).max(1) };
-        let model = train(&checkpoint, &mut on_step).map_err(|e| stage_failed(self.name, self.run, e))?;
+        train(&checkpoint, &mut on_step, &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
         bar.finish_and_clear();
-        checkpoint::save(&model.valid(), &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
+        // Wall time beside the artifact, not in it: the artifacts stay bit-identical across runs.
+        write_seconds(&self.cache.path(self.name, self.key, "seconds"), start.elapsed().as_secs_f64())?;
         write_json(&done, &record(None).expect("the curve"))?;
         self.log.line(format!("[{}] {}: trained in {:.1?} -> {}", self.run, self.name, start.elapsed(), model_path.display()));
         Ok(true)

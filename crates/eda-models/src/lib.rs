@@ -54,7 +54,7 @@ pub use net_config::NetConfig;
 pub use noise_predictor::NoisePredictor;
 pub use param_ids::with_seeded_ids;
 pub use noising::{standard_normal, NoisedBatch, T_MIN};
-pub use pretrain::{pretrain, BehaviorData, DenoisingModel, LearningRateDecay, PretrainConfig};
+pub use pretrain::{pretrain, BehaviorData, BehaviorModel, LearningRateDecay, PretrainConfig};
 pub use schedule::VpSchedule;
 pub use target_ema::soft_update;
 pub use twin_q::TwinQ;

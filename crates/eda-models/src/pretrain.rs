@@ -1,5 +1,7 @@
-//! Behavior pretraining: Adam on a diffusion model's denoising loss (M4) over a fixed set of
-//! actions (and states), minibatches shuffled per epoch, learning rate decayed linearly.
+//! Behavior pretraining: Adam on a behavior model's loss over a fixed set of actions (and
+//! states), minibatches shuffled per epoch, learning rate decayed linearly. The diffusion
+//! models train on their denoising loss (M4), the Gaussian and GMM baselines on the negative
+//! log-likelihood.
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -13,6 +15,8 @@ use crate::checkpoint::Checkpointable;
 use crate::training_state::TrainingCheckpoint;
 use crate::bdm::Bdm;
 use crate::eps_net::EpsNet;
+use crate::gaussian_policy::GaussianPolicy;
+use crate::gmm::Gmm;
 use crate::noising::NoisedBatch;
 use crate::ModelError;
 
@@ -121,26 +125,22 @@ impl BehaviorData<'_> {
     }
 }
 
-/// A model with a denoising training loss (dropout masks drawn from `rng`).
-pub trait DenoisingModel: Module {
-    /// The loss on one noised batch.
-    fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1>;
-    /// The model's noise schedule.
-    fn schedule(&self) -> crate::VpSchedule;
+/// A behavior model: a training loss on one minibatch of actions (and states).
+pub trait BehaviorModel: Module {
+    /// The loss on one minibatch; noise, times and dropout masks come from `rng`.
+    fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1>;
     /// |A| and |S| the model was built for.
     fn dims(&self) -> (usize, usize);
 }
 
-/// Bdm and EpsNet train the same way: their own dropout masks and (M4).
+/// Bdm and EpsNet train the same way: a noised batch, their own dropout masks and (M4).
 macro_rules! denoising_model {
     ($model:ty) => {
-        impl DenoisingModel for $model {
-            fn training_loss(&self, batch: &NoisedBatch, rng: &mut ChaCha8Rng) -> Tensor<1> {
+        impl BehaviorModel for $model {
+            fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1> {
+                let batch = NoisedBatch::draw(actions, states, &self.config().schedule, rng);
                 let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-                self.denoising_loss(batch, &masks)
-            }
-            fn schedule(&self) -> crate::VpSchedule {
-                self.config().schedule
+                self.denoising_loss(&batch, &masks)
             }
             fn dims(&self) -> (usize, usize) {
                 (self.config().net.action_dim, self.config().net.state_dim)
@@ -152,12 +152,29 @@ macro_rules! denoising_model {
 denoising_model!(Bdm);
 denoising_model!(EpsNet);
 
+/// The Gaussian and GMM baselines: maximum likelihood.
+macro_rules! likelihood_model {
+    ($model:ty) => {
+        impl BehaviorModel for $model {
+            fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, _rng: &mut ChaCha8Rng) -> Tensor<1> {
+                self.nll(states, actions).expect("pretrain checked the dimensions")
+            }
+            fn dims(&self) -> (usize, usize) {
+                (self.config().action_dim, self.config().state_dim)
+            }
+        }
+    };
+}
+
+likelihood_model!(GaussianPolicy);
+likelihood_model!(Gmm);
+
 /// Trains `model` (on an autodiff `device`) for `config.steps` steps; calls `on_step(step, loss)`
 /// after each. Minibatch order, noise, times and dropout all come from `seed`. With a
 /// `checkpoint`, the state is saved every `checkpoint.every` steps and a run that finds a saved
 /// state continues from it (the minibatch order is replayed), ending with the same weights as an
 /// uninterrupted run; the file is removed at the end.
-pub fn pretrain<M: DenoisingModel + Checkpointable>(
+pub fn pretrain<M: BehaviorModel + Checkpointable>(
     model: M,
     data: BehaviorData<'_>,
     config: &PretrainConfig,
@@ -176,7 +193,6 @@ pub fn pretrain<M: DenoisingModel + Checkpointable>(
             got: vec![data.action_dim, data.state_dim],
         });
     }
-    let schedule = model.schedule();
     let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
     let resumed = checkpoint.map(|c| c.resume::<M>(device, config.learning_rate)).transpose()?.flatten();
     let (mut model, mut adam, start, mut rng) = match resumed {
@@ -193,8 +209,7 @@ pub fn pretrain<M: DenoisingModel + Checkpointable>(
         let tensor = |values: Vec<f32>, width: usize| Tensor::<2>::from_data(TensorData::new(values, [batch_size, width]), device);
         let actions = tensor(gather_rows(data.actions, action_dim, rows), action_dim);
         let states = (state_dim > 0).then(|| tensor(gather_rows(data.states, state_dim, rows), state_dim));
-        let batch = NoisedBatch::draw(actions, states, &schedule, &mut rng);
-        let loss = model.training_loss(&batch, &mut rng);
+        let loss = model.training_loss(actions, states, &mut rng);
         let (next, value) = adam.step(model, loss)?;
         model = next;
         on_step(step, value);

@@ -1,0 +1,354 @@
+//! The locomotion experiment file (issue 7): D4RL-style datasets x seeds x a sweep, each run
+//! a typed [`LocomotionConfig`]. The defaults are the CPU budget; `configs/locomotion/paper/`
+//! sets the published one.
+//!
+//! ```yaml
+//! include: base.yaml
+//! name: hopper-medium-cpu
+//! datasets: [hopper-medium]        # <env>-<recipe>, generated from the SAC snapshots
+//! seeds: [0, 1, 2]
+//! locomotion:                      # LocomotionConfig fields
+//!   snapshot_root: ../../../snapshots/sac   # relative to this file; holds <env>/
+//!   align: {beta: 0.2}
+//! sweep:                           # dotted LocomotionConfig fields, Cartesian product
+//!   k: [2, 4, 8, 16, 32]
+//! ```
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use eda_align::{AlignConfig, LossKind};
+use eda_critic::{AwrConfig, IqlConfig};
+use eda_envs::{LocomotionTask, Recipe};
+use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
+use serde::{Deserialize, Serialize};
+use serde_yaml::Value;
+
+use crate::config::{config_error, read_merged, typed};
+use crate::sweep::{combinations, run_suffix, set_path};
+use crate::ExperimentError;
+
+/// A method of the locomotion table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Gaussian BC, acting with its mean.
+    GaussianBc,
+    /// GMM BC, acting with a sample.
+    GmmBc,
+    /// Diffusion BC (an eps-prediction net), one sample.
+    DiffusionBc,
+    /// IQL's AWR policy (deterministic).
+    IqlAwr,
+    /// Best-of-N by Q from the behavior BDM, no fine-tuning.
+    BestOfN,
+    /// EDA value alignment (M7), best-of-N by Q.
+    EdaValue,
+    /// EDA preference alignment (M8), best-of-N by Q.
+    EdaPreference,
+    /// DPO on the best/worst pair.
+    EdaDpo,
+    /// Plackett-Luce over the Q-ranking.
+    EdaPlackettLuce,
+    /// IPO on the best/worst pair.
+    EdaIpo,
+}
+
+impl Method {
+    /// Every method, in table order.
+    pub const ALL: [Method; 10] = [
+        Method::GaussianBc,
+        Method::GmmBc,
+        Method::DiffusionBc,
+        Method::IqlAwr,
+        Method::BestOfN,
+        Method::EdaValue,
+        Method::EdaPreference,
+        Method::EdaDpo,
+        Method::EdaPlackettLuce,
+        Method::EdaIpo,
+    ];
+
+    /// The alignment loss of an EDA method.
+    pub fn alignment_loss(self) -> Option<LossKind> {
+        match self {
+            Method::EdaValue => Some(LossKind::Value),
+            Method::EdaPreference => Some(LossKind::Preference),
+            Method::EdaDpo => Some(LossKind::Dpo),
+            Method::EdaPlackettLuce => Some(LossKind::PlackettLuce),
+            Method::EdaIpo => Some(LossKind::Ipo),
+            _ => None,
+        }
+    }
+
+    /// The name in configs and tables.
+    pub fn name(self) -> String {
+        serde_json::to_value(self).ok().and_then(|v| v.as_str().map(String::from)).expect("a unit variant")
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// A generated dataset: `<env>-<recipe>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DatasetName {
+    /// The environment.
+    pub task: LocomotionTask,
+    /// The D4RL recipe.
+    pub recipe: Recipe,
+}
+
+impl fmt::Display for DatasetName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}-{}", self.task, self.recipe)
+    }
+}
+
+impl FromStr for DatasetName {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Self, String> {
+        let (task, recipe) = LocomotionTask::ALL
+            .into_iter()
+            .find_map(|t| name.strip_prefix(&format!("{t}-")).map(|r| (t, r)))
+            .ok_or_else(|| format!("`{name}` is not <env>-<recipe> with env hopper, halfcheetah or walker2d"))?;
+        let recipe = recipe.parse().map_err(|e: eda_envs::EnvError| e.to_string())?;
+        Ok(Self { task, recipe })
+    }
+}
+
+impl Serialize for DatasetName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for DatasetName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+/// Everything one locomotion run depends on. The defaults are the CPU budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LocomotionConfig {
+    /// The dataset (set from the experiment's `datasets` list).
+    pub dataset: DatasetName,
+    /// The folder holding one SAC run folder per environment (`<root>/<env>/snapshots/...`);
+    /// relative paths are relative to the experiment file.
+    pub snapshot_root: PathBuf,
+    /// Transitions generated (medium-replay: as the recipe gives).
+    pub dataset_size: usize,
+    /// Seed of the dataset rollouts (the same data for every training seed, as with D4RL).
+    pub dataset_seed: u64,
+    /// Share of the dataset's states that get K candidates and Q labels for alignment.
+    pub alignment_fraction: f64,
+    /// Trunk sizes of the BDM and of diffusion BC (|S|, |A| are set from the task).
+    pub net: NetConfig,
+    /// Pretraining budget of every behavior model (BDM, diffusion BC, Gaussian, GMM).
+    pub pretrain: PretrainConfig,
+    /// Hidden widths of the Gaussian and GMM policies, the AWR policy and the critics.
+    pub hidden: Vec<usize>,
+    /// GMM components.
+    pub gmm_components: usize,
+    /// IQL (its `reward_scale` is set from the dataset: 1000 / (max - min episode return)).
+    pub critic: IqlConfig,
+    /// IQL's AWR policy.
+    pub awr: AwrConfig,
+    /// Candidates per state in the alignment set.
+    pub k: usize,
+    /// Alignment (alpha, beta, optimiser, budget; `loss` is set per method).
+    pub align: AlignConfig,
+    /// The sampler of every diffusion policy (clipped to the action box).
+    pub sampler: DpmSolverConfig,
+    /// Evaluation episodes per model.
+    pub episodes: usize,
+    /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
+    pub best_of: usize,
+    /// The methods to train and evaluate.
+    pub methods: Vec<Method>,
+    /// Training seed.
+    pub seed: u64,
+}
+
+impl Default for LocomotionConfig {
+    fn default() -> Self {
+        Self {
+            dataset: DatasetName { task: LocomotionTask::Hopper, recipe: Recipe::Medium },
+            snapshot_root: PathBuf::from("snapshots/sac"),
+            dataset_size: 100_000,
+            dataset_seed: 0,
+            alignment_fraction: 0.1,
+            // A quarter of the reference width, two blocks: about 11x cheaper per row.
+            net: NetConfig { action_width: 64, state_width: 32, hidden: 128, blocks: 2, expansion: 2, ..NetConfig::default() },
+            pretrain: PretrainConfig { steps: 5000, batch_size: 256, learning_rate: 1e-3, decay: LearningRateDecay::Linear },
+            hidden: vec![256, 256],
+            gmm_components: 5,
+            critic: IqlConfig { steps: 20_000, ..IqlConfig::default() },
+            awr: AwrConfig { steps: 10_000, ..AwrConfig::default() },
+            k: 16,
+            align: AlignConfig { alpha: 3.0, beta: 1.0, learning_rate: 1e-4, batch_states: 64, steps: 1500, ..AlignConfig::default() },
+            sampler: DpmSolverConfig { clip: Some((vec![-1.0], vec![1.0])), ..DpmSolverConfig::default() },
+            episodes: 10,
+            best_of: 4,
+            methods: Method::ALL.to_vec(),
+            seed: 0,
+        }
+    }
+}
+
+impl LocomotionConfig {
+    /// Rejects impossible values, naming the field.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let fail = |field: &str, why: String| Err((field.to_string(), why));
+        if !(self.alignment_fraction > 0.0 && self.alignment_fraction <= 1.0) {
+            return fail("alignment_fraction", format!("must be in (0, 1], got {}", self.alignment_fraction));
+        }
+        for (field, value) in [("dataset_size", self.dataset_size), ("k", self.k.saturating_sub(1)), ("episodes", self.episodes), ("best_of", self.best_of), ("gmm_components", self.gmm_components)] {
+            if value == 0 {
+                return fail(field, if field == "k" { "must be at least 2".into() } else { "must be at least 1".into() });
+            }
+        }
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return fail("hidden", "needs at least one layer, each at least 1 wide".into());
+        }
+        if self.methods.is_empty() {
+            return fail("methods", "empty list: name at least one method".into());
+        }
+        let within = |section: &str, field: String, why: String| Err((format!("{section}.{field}"), why));
+        let net = NetConfig { state_dim: self.dataset.task.observation_dim(), action_dim: self.dataset.task.action_dim(), ..self.net.clone() };
+        if let Err(eda_models::ModelError::Config { field, why }) = net.validate() {
+            return within("net", field, why);
+        }
+        if let Err(eda_models::ModelError::Config { field, why }) = self.pretrain.validate() {
+            return within("pretrain", field, why);
+        }
+        if let Err(eda_critic::CriticError::Config { field, why }) = self.critic.validate() {
+            return within("critic", field, why);
+        }
+        if let Err(eda_critic::CriticError::Config { field, why }) = self.awr.validate() {
+            return within("awr", field, why);
+        }
+        if let Err(eda_align::AlignError::Config { field, why }) = self.align.validate() {
+            return within("align", field, why);
+        }
+        if let Err(e) = eda_models::DpmSolver::new(self.sampler.clone(), eda_models::VpSchedule::default()) {
+            return fail("sampler", e.to_string());
+        }
+        Ok(())
+    }
+
+    /// The diffusion nets' sizes for this task.
+    pub fn task_net(&self) -> NetConfig {
+        NetConfig { state_dim: self.dataset.task.observation_dim(), action_dim: self.dataset.task.action_dim(), ..self.net.clone() }
+    }
+
+    /// The SAC run folder of this run's environment.
+    pub fn snapshot_run(&self) -> PathBuf {
+        self.snapshot_root.join(self.dataset.task.name())
+    }
+}
+
+/// A locomotion experiment as written (after includes are merged).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocomotionExperiment {
+    /// `runs/<name>` holds its cache, `results/<name>` its report.
+    pub name: String,
+    /// The datasets, `<env>-<recipe>`.
+    pub datasets: Vec<DatasetName>,
+    /// Training seeds.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Overrides of the run defaults (a partial [`LocomotionConfig`]).
+    pub locomotion: Value,
+    /// Lists of values for dotted `LocomotionConfig` fields.
+    #[serde(default)]
+    pub sweep: BTreeMap<String, Vec<Value>>,
+    /// Draw curves of the scores over this swept field.
+    #[serde(default)]
+    pub ablation: Option<String>,
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![0, 1, 2]
+}
+
+/// One run of a locomotion experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LocomotionRun {
+    /// Dataset, seed and swept values.
+    pub id: String,
+    /// Everything it depends on.
+    pub config: LocomotionConfig,
+    /// The swept fields and this run's values.
+    pub swept: BTreeMap<String, Value>,
+}
+
+/// Whether `path` (with its includes) is a locomotion experiment (it has a `locomotion` key).
+pub fn is_locomotion(path: &Path) -> Result<bool, ExperimentError> {
+    Ok(matches!(read_merged(path, 0)?, Value::Mapping(map) if map.contains_key("locomotion")))
+}
+
+impl LocomotionExperiment {
+    /// Loads `path` and expands it into its runs (`seeds` replaces the file's list when given),
+    /// every run type-checked and validated.
+    pub fn load(path: &Path, seeds: Option<&[u64]>) -> Result<(Self, Vec<LocomotionRun>), ExperimentError> {
+        let experiment: Self = typed(path, "", read_merged(path, 0)?)?;
+        if experiment.name.is_empty() || experiment.name.contains(['/', '\\']) || experiment.name.starts_with('.') {
+            return Err(config_error(path, "name", "must be a plain folder name"));
+        }
+        if experiment.datasets.is_empty() {
+            return Err(config_error(path, "datasets", "empty list: name at least one dataset"));
+        }
+        let seeds = seeds.unwrap_or(&experiment.seeds);
+        if seeds.is_empty() {
+            return Err(config_error(path, "seeds", "empty list: give at least one seed"));
+        }
+        if !matches!(experiment.locomotion, Value::Mapping(_)) {
+            return Err(config_error(path, "locomotion", "expected a mapping of LocomotionConfig fields"));
+        }
+        for (key, values) in &experiment.sweep {
+            if values.is_empty() {
+                return Err(config_error(path, format!("sweep.{key}"), "empty list: give at least one value"));
+            }
+            if key == "dataset" || key == "seed" {
+                return Err(config_error(path, format!("sweep.{key}"), "use the top-level `datasets` / `seeds` lists"));
+            }
+        }
+        if let Some(axis) = &experiment.ablation {
+            if !experiment.sweep.contains_key(axis) {
+                return Err(config_error(path, "ablation", format!("`{axis}` is not a swept field")));
+            }
+        }
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut runs = Vec::new();
+        for dataset in &experiment.datasets {
+            for &seed in seeds {
+                for combo in combinations(&experiment.sweep) {
+                    let mut section = experiment.locomotion.clone();
+                    for (key, value) in &combo {
+                        set_path(&mut section, key, value.clone()).map_err(|why| config_error(path, format!("sweep.{key}"), why))?;
+                    }
+                    set_path(&mut section, "dataset", Value::String(dataset.to_string())).expect("a mapping");
+                    set_path(&mut section, "seed", Value::Number(seed.into())).expect("a mapping");
+                    let mut config: LocomotionConfig = typed(path, "locomotion", section)?;
+                    config.validate().map_err(|(field, why)| {
+                        let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
+                        config_error(path, key, why)
+                    })?;
+                    config.snapshot_root = base.join(&config.snapshot_root);
+                    let id = format!("{dataset}-seed{seed}{}", run_suffix(&combo));
+                    runs.push(LocomotionRun { id, config, swept: combo });
+                }
+            }
+        }
+        Ok((experiment, runs))
+    }
+}

@@ -1,0 +1,234 @@
+//! The locomotion report: `table.md` (normalised score per dataset and method, mean ± std over
+//! training seeds of each seed's mean over its episodes), `summary.csv` (one row per run and
+//! method, with wall times) and, for an ablation, a figure of the scores over the swept field.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::artifact_cache::{read_json, write_atomic, write_json};
+use crate::figures::{write_panels, Panel, Series};
+use crate::locomotion_config::Method;
+use crate::locomotion_runner::LocomotionRecord;
+use crate::ExperimentError;
+
+/// What `eda run` leaves in `out/locomotion.json` for `eda report`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LocomotionIndex {
+    /// The experiment's name.
+    pub name: String,
+    /// The config file it came from.
+    pub config_file: PathBuf,
+    /// Where the report goes.
+    pub results: PathBuf,
+    /// The runs of the last `eda run`, in order.
+    pub runs: Vec<String>,
+    /// The swept field to draw, if any.
+    pub ablation: Option<String>,
+}
+
+impl LocomotionIndex {
+    /// The index file of an output folder.
+    pub fn path(out: &Path) -> PathBuf {
+        out.join("locomotion.json")
+    }
+
+    /// Stores the index in `out`.
+    pub fn save(&self, out: &Path) -> Result<(), ExperimentError> {
+        write_json(&Self::path(out), self)
+    }
+
+    /// The records of the indexed runs.
+    pub fn records(&self, out: &Path) -> Result<Vec<LocomotionRecord>, ExperimentError> {
+        self.runs.iter().map(|id| read_json(&out.join("runs").join(id).join("result.json"))).collect()
+    }
+}
+
+fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let std = if values.len() > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
+    (mean, std)
+}
+
+/// The swept values of a record other than `except`, as `k=v` words.
+fn setting(record: &LocomotionRecord, except: Option<&str>) -> String {
+    record
+        .swept
+        .iter()
+        .filter(|(k, _)| Some(k.as_str()) != except)
+        .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), serde_yaml::to_string(v).unwrap_or_default().trim()))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Seed-level mean scores per (dataset and setting, method).
+fn seed_scores(records: &[LocomotionRecord]) -> BTreeMap<String, BTreeMap<Method, Vec<f64>>> {
+    let mut rows: BTreeMap<String, BTreeMap<Method, Vec<f64>>> = BTreeMap::new();
+    for record in records {
+        let row = format!("{} {}", record.config.dataset, setting(record, None)).trim().to_string();
+        for result in &record.methods {
+            rows.entry(row.clone()).or_default().entry(result.method).or_default().push(result.mean_score());
+        }
+    }
+    rows
+}
+
+/// The markdown table.
+pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
+    let methods: Vec<Method> = Method::ALL.into_iter().filter(|m| records.iter().any(|r| r.methods.iter().any(|x| x.method == *m))).collect();
+    let seeds: std::collections::BTreeSet<u64> = records.iter().map(|r| r.config.seed).collect();
+    let mut out = format!("# {title}\n\n");
+    if let Some(c) = records.first().map(|r| &r.config) {
+        out += &format!(
+            "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
+             Budget: {} generated transitions, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
+             alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n and EDA, \
+             sampler order {} with {} steps clipped to the action box.\n\n",
+            c.episodes,
+            c.dataset_size,
+            c.pretrain.steps,
+            c.pretrain.batch_size,
+            c.critic.steps,
+            c.awr.steps,
+            c.align.steps,
+            c.align.batch_states,
+            c.k,
+            c.align.alpha,
+            c.alignment_fraction,
+            c.best_of,
+            c.sampler.order,
+            c.sampler.steps,
+        );
+    }
+    let mut swept: BTreeMap<&str, std::collections::BTreeSet<String>> = BTreeMap::new();
+    for r in records {
+        for (k, v) in &r.swept {
+            swept.entry(k).or_default().insert(serde_yaml::to_string(v).unwrap_or_default().trim().to_string());
+        }
+    }
+    for (k, values) in &swept {
+        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.iter().cloned().collect::<Vec<_>>().join(", "));
+    }
+    out += "| dataset | data |";
+    for m in &methods {
+        out += &format!(" {m} |");
+    }
+    out += "\n|---|---:|";
+    out += &"---:|".repeat(methods.len());
+    out += "\n";
+    let data_scores: BTreeMap<String, f64> = records.iter().map(|r| (format!("{} {}", r.config.dataset, setting(r, None)).trim().to_string(), r.dataset_score)).collect();
+    let rows = seed_scores(records);
+    let mut averages: BTreeMap<Method, Vec<f64>> = BTreeMap::new();
+    for (row, by_method) in &rows {
+        out += &format!("| {row} | {:.1} |", data_scores.get(row).copied().unwrap_or(f64::NAN));
+        for m in &methods {
+            match by_method.get(m) {
+                Some(scores) => {
+                    let (mean, std) = mean_std(scores);
+                    averages.entry(*m).or_default().push(mean);
+                    out += &format!(" {mean:.1} ± {std:.1} |");
+                }
+                None => out += " - |",
+            }
+        }
+        out += "\n";
+    }
+    if rows.len() > 1 {
+        out += "| **average** | |";
+        for m in &methods {
+            let values = averages.get(m).cloned().unwrap_or_default();
+            out += &if values.len() == rows.len() { format!(" **{:.1}** |", mean_std(&values).0) } else { " - |".to_string() };
+        }
+        out += "\n";
+    }
+    // Wall times: the shared stages once per dataset and seed, then each method's own model.
+    let mut seconds: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for r in records {
+        for (stage, s) in &r.shared_seconds {
+            seconds.entry(stage.clone()).or_default().push(*s);
+        }
+        for m in &r.methods {
+            seconds.entry(format!("{} (train)", m.method)).or_default().push(m.train_seconds);
+            seconds.entry(format!("{} (eval)", m.method)).or_default().push(m.eval_seconds);
+        }
+    }
+    // A stage computed once and shared (or found in an older cache) records its time once.
+    out += "\nWall time where a stage was computed, seconds (mean over the runs that computed it): ";
+    out += &seconds
+        .iter()
+        .filter_map(|(k, v)| {
+            let computed: Vec<f64> = v.iter().copied().filter(|s| *s > 0.0).collect();
+            (!computed.is_empty()).then(|| format!("{k} {:.1}", mean_std(&computed).0))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    out += "\n";
+    out
+}
+
+fn write_summary_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
+    let mut csv = String::from("run,dataset,seed,setting,method,score_mean,score_std,return_mean,episodes,train_seconds,eval_seconds\n");
+    for r in records {
+        for m in &r.methods {
+            let (mean, std) = mean_std(&m.scores);
+            let (ret, _) = mean_std(&m.returns);
+            csv += &format!(
+                "{},{},{},{},{},{mean:.3},{std:.3},{ret:.2},{},{:.1},{:.1}\n",
+                r.id,
+                r.config.dataset,
+                r.config.seed,
+                setting(r, None),
+                m.method,
+                m.scores.len(),
+                m.train_seconds,
+                m.eval_seconds
+            );
+        }
+    }
+    write_atomic(path, csv.as_bytes())
+}
+
+/// Lines of the ablation figure: per dataset (a panel) and method, the score over `axis`.
+fn ablation_panels(records: &[LocomotionRecord], axis: &str) -> Vec<Panel> {
+    let mut panels: BTreeMap<String, BTreeMap<(Method, String), BTreeMap<String, (f64, Vec<f64>)>>> = BTreeMap::new();
+    for r in records {
+        let Some(x) = r.swept.get(axis).and_then(|v| v.as_f64()) else { continue };
+        let others = setting(r, Some(axis));
+        for m in &r.methods {
+            let line = panels.entry(r.config.dataset.to_string()).or_default().entry((m.method, others.clone())).or_default();
+            line.entry(format!("{x:020.10}")).or_insert_with(|| (x, Vec::new())).1.push(m.mean_score());
+        }
+    }
+    panels
+        .into_iter()
+        .map(|(dataset, lines)| Panel {
+            y_label: format!("{dataset}: normalised score"),
+            lines: lines
+                .into_iter()
+                .map(|((method, others), by_x)| {
+                    let series: Series = by_x.into_values().map(|(x, v)| (x, mean_std(&v).0, mean_std(&v).1)).collect();
+                    (format!("{method} {others}").trim().to_string(), series)
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// Writes the report of `records` into `index.results`; returns the written paths.
+pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRecord]) -> Result<Vec<PathBuf>, ExperimentError> {
+    let folder = &index.results;
+    std::fs::create_dir_all(folder).map_err(|e| ExperimentError::io(folder, e))?;
+    let table = folder.join("table.md");
+    write_atomic(&table, locomotion_table(&format!("{} (from {})", index.name, index.config_file.display()), records).as_bytes())?;
+    let summary = folder.join("summary.csv");
+    write_summary_csv(records, &summary)?;
+    let mut written = vec![table, summary];
+    if let Some(axis) = &index.ablation {
+        let stem = format!("ablation_{}", axis.replace('.', "_"));
+        write_panels(folder, &stem, &format!("{}: score over {axis} (mean ± std over seeds)", index.name), axis, &ablation_panels(records, axis))?;
+        written.push(folder.join(format!("{stem}.png")));
+    }
+    Ok(written)
+}

@@ -1,0 +1,152 @@
+//! The locomotion pipeline end to end on a tiny budget (a 2000-step SAC run for the snapshots,
+//! a few hundred training steps per stage, two-episode evaluations): the dataset stage gives
+//! the same bytes as `eda data generate`, a K sweep shares everything that does not depend on
+//! K, every method is evaluated with scores that match their returns, a rerun computes
+//! nothing and writes the same records, `eda report` rewrites the same table, and a bad field
+//! is named.
+#![cfg(feature = "mujoco")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use burn::tensor::Device;
+use eda_envs::{train_sac, LocomotionTask, SacConfig};
+use eda_experiments::locomotion_config::Method;
+use eda_experiments::locomotion_runner::LocomotionRecord;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("eda-loco-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn eda(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eda")).args(args).output().unwrap()
+}
+
+fn check(output: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+    assert!(output.status.success(), "{stderr}");
+    stderr
+}
+
+fn cache_files(out: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(out.join("cache")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+fn count(names: &[String], prefix: &str, ext: &str) -> usize {
+    names.iter().filter(|n| n.starts_with(&format!("{prefix}-")) && n.ends_with(ext)).count()
+}
+
+const CONFIG: &str = r#"
+name: tiny-locomotion
+datasets: [hopper-medium]
+seeds: [3]
+locomotion:
+  snapshot_root: snapshots
+  dataset_size: 3000
+  net: {action_width: 16, state_width: 16, hidden: 64, blocks: 1, expansion: 2}
+  pretrain: {steps: 150, batch_size: 64}
+  hidden: [32, 32]
+  critic: {steps: 200, batch_size: 64}
+  awr: {steps: 100, batch_size: 64}
+  alignment_fraction: 0.05
+  align: {steps: 30, batch_states: 16, beta: 0.2}
+  sampler: {steps: 6}
+  episodes: 2
+sweep:
+  k: [2, 4]
+ablation: k
+"#;
+
+#[test]
+fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
+    let dir = scratch("pipeline");
+    let sac = SacConfig { hidden: vec![32, 32], batch_size: 64, warmup_steps: 400, total_steps: 2000, eval_every: 500, eval_episodes: 2, checkpoint_every: 1000, ..SacConfig::default() };
+    let snapshots = dir.join("snapshots").join("hopper");
+    train_sac(LocomotionTask::Hopper, &sac, 5, &snapshots, &Device::flex().autodiff(), |_, _| {}, |_| {}).unwrap();
+
+    let config = dir.join("tiny.yaml");
+    std::fs::write(&config, CONFIG).unwrap();
+    let out = dir.join("out");
+    let run = |out: &Path| eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", out.join("report").to_str().unwrap(), "--workers", "2"]);
+    check(&run(&out));
+
+    // The dataset stage is `eda data generate` with the same recipe, size and seed.
+    let generated = dir.join("generated.parquet");
+    check(&eda(&["data", "generate", "hopper-medium", "--run", snapshots.to_str().unwrap(), "--size", "3000", "--seed", "0", "--out", generated.to_str().unwrap()]));
+    let names = cache_files(&out);
+    let dataset = names.iter().find(|n| n.starts_with("dataset-") && n.ends_with(".parquet")).expect("a cached dataset");
+    assert_eq!(std::fs::read(out.join("cache").join(dataset)).unwrap(), std::fs::read(&generated).unwrap(), "the pipeline's dataset differs from eda data generate's");
+
+    // K changes the alignment sets, the aligned models and their evaluations, nothing else.
+    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("eval", ".json", 15)];
+    for (stage, ext, n) in expected {
+        assert_eq!(count(&names, stage, ext), n, "{stage}: {names:?}");
+    }
+    assert!(!names.iter().any(|n| n.ends_with(".partial")), "in-stage states are removed when a stage ends");
+
+    let records: Vec<LocomotionRecord> = ["hopper-medium-seed3-k=2", "hopper-medium-seed3-k=4"]
+        .iter()
+        .map(|id| serde_json::from_slice(&std::fs::read(out.join("runs").join(id).join("result.json")).unwrap()).unwrap())
+        .collect();
+    let reference = LocomotionTask::Hopper.reference_returns();
+    for record in &records {
+        assert_eq!(record.methods.iter().map(|m| m.method).collect::<Vec<_>>(), Method::ALL.to_vec());
+        for m in &record.methods {
+            assert_eq!(m.scores.len(), 2, "{}: two episodes", m.method);
+            for (score, ret) in m.scores.iter().zip(&m.returns) {
+                assert!((score - eda_envs::normalized_score(*ret, reference)).abs() < 1e-9, "{}: score {score} for return {ret}", m.method);
+            }
+        }
+        assert!(record.dataset_score.is_finite() && record.dataset_rows == 3000);
+    }
+    // Methods that do not depend on K were evaluated once: the same scores in both runs.
+    for (a, b) in records[0].methods.iter().zip(&records[1].methods) {
+        if a.method.alignment_loss().is_none() {
+            assert_eq!(a.scores, b.scores, "{}", a.method);
+        }
+    }
+
+    // A rerun computes nothing new and writes the same records; `eda report` the same table.
+    let table = std::fs::read_to_string(out.join("report").join("table.md")).unwrap();
+    for method in Method::ALL {
+        assert!(table.contains(&format!(" {method} |")), "{method} missing from the table:\n{table}");
+    }
+    let before: Vec<Vec<u8>> = records.iter().map(|r| std::fs::read(out.join("runs").join(&r.id).join("result.json")).unwrap()).collect();
+    check(&run(&out));
+    assert_eq!(cache_files(&out), names, "the rerun computed new artifacts");
+    for (record, bytes) in records.iter().zip(&before) {
+        assert_eq!(&std::fs::read(out.join("runs").join(&record.id).join("result.json")).unwrap(), bytes);
+    }
+    std::fs::remove_file(out.join("report").join("table.md")).unwrap();
+    check(&eda(&["report", out.to_str().unwrap()]));
+    assert_eq!(std::fs::read_to_string(out.join("report").join("table.md")).unwrap(), table);
+    assert!(out.join("report").join("ablation_k.png").exists());
+    println!("{table}");
+}
+
+#[test]
+fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
+    let dir = scratch("bad");
+    for (body, key) in [
+        (CONFIG.replace("episodes: 2", "episodes: 0"), "locomotion.episodes"),
+        (CONFIG.replace("episodes: 2", "episode: 2"), "locomotion"),
+        (CONFIG.replace("k: [2, 4]", "k: [1, 4]"), "sweep.k"),
+        (CONFIG.replace("[hopper-medium]", "[hopper-good]"), "datasets"),
+        (CONFIG.replace("beta: 0.2", "beta: -1"), "locomotion.align.beta"),
+    ] {
+        let config = dir.join("bad.yaml");
+        std::fs::write(&config, &body).unwrap();
+        let out = dir.join("out");
+        let output = eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{key}: {stderr}");
+        assert!(stderr.contains("bad.yaml") && stderr.contains(key), "expected {key} in: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
+        assert!(!out.exists(), "{key}: wrote {}", out.display());
+    }
+}
