@@ -23,7 +23,12 @@ pub struct ArtifactCache {
 impl ArtifactCache {
     /// The cache under `out/cache`.
     pub fn new(out: &Path) -> Self {
-        Self { root: out.join("cache") }
+        Self::at(out.join("cache"))
+    }
+
+    /// The cache in the folder `root`.
+    pub fn at(root: PathBuf) -> Self {
+        Self { root }
     }
 
     /// The path of `stage`'s artifact `key` with extension `ext`.

@@ -73,8 +73,10 @@ pub struct LocomotionRecord {
 /// How to run.
 #[derive(Debug, Clone)]
 pub struct LocomotionOptions {
-    /// Cache and per-run records.
+    /// Per-run records.
     pub out: PathBuf,
+    /// The artifact cache (experiments can share one: the keys are content hashes).
+    pub cache: PathBuf,
     /// Worker threads.
     pub workers: usize,
     /// The compute device.
@@ -190,7 +192,7 @@ fn to_vec(t: Tensor<2>) -> Result<Vec<f32>, String> {
 
 /// Runs every stage of `runs`; returns one record per run.
 pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOptions, log: &Log) -> Result<Vec<LocomotionRecord>, ExperimentError> {
-    let cache = ArtifactCache::new(&options.out);
+    let cache = ArtifactCache::at(options.cache.clone());
     cache.create()?;
     let runs: Vec<(LocomotionRun, Keys)> = runs.iter().map(|r| Ok((r.clone(), Keys::of(&r.config)?))).collect::<Result<_, ExperimentError>>()?;
     let device = &options.device;

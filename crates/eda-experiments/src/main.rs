@@ -43,6 +43,10 @@ enum Command {
         /// Print the expanded runs and which stages are cached; run nothing.
         #[arg(long)]
         dry_run: bool,
+        /// Artifact cache of a locomotion experiment (default: runs/locomotion-cache, shared
+        /// by all of them, so an ablation reuses the behavior model and critic of the table).
+        #[arg(long)]
+        cache: Option<PathBuf>,
     },
     /// Regenerate the table, summary, metrics and figures of a finished run folder.
     Report {
@@ -165,11 +169,11 @@ enum DataCommand {
 
 fn run(cli: Cli) -> Result<(), ExperimentError> {
     match cli.command {
-        Command::Run { config, out, results, seeds, device, workers, dry_run } => {
+        Command::Run { config, out, results, seeds, device, workers, dry_run, cache } => {
             let start = Instant::now();
             #[cfg(feature = "mujoco")]
             if eda_experiments::locomotion_config::is_locomotion(&config)? {
-                return run_locomotion(&config, out, results, &seeds, &device, workers, dry_run);
+                return run_locomotion(&config, out, results, cache, &seeds, &device, workers, dry_run);
             }
             let experiment = LoadedExperiment::load(&config)?;
             let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
@@ -286,7 +290,17 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
 /// `eda data generate`: a recipe's dataset and card, both written atomically.
 /// `eda run` on a locomotion experiment (a file with a `locomotion` section).
 #[cfg(feature = "mujoco")]
-fn run_locomotion(config: &std::path::Path, out: Option<PathBuf>, results: Option<PathBuf>, seeds: &[u64], device: &str, workers: Option<usize>, dry_run: bool) -> Result<(), ExperimentError> {
+#[allow(clippy::too_many_arguments)]
+fn run_locomotion(
+    config: &std::path::Path,
+    out: Option<PathBuf>,
+    results: Option<PathBuf>,
+    cache: Option<PathBuf>,
+    seeds: &[u64],
+    device: &str,
+    workers: Option<usize>,
+    dry_run: bool,
+) -> Result<(), ExperimentError> {
     use eda_experiments::locomotion_config::LocomotionExperiment;
     use eda_experiments::locomotion_report::{write_locomotion_report, LocomotionIndex};
     use eda_experiments::locomotion_runner::{run_locomotion_experiment, LocomotionOptions};
@@ -297,14 +311,15 @@ fn run_locomotion(config: &std::path::Path, out: Option<PathBuf>, results: Optio
     let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let log = Log::default();
-    log.line(format!("{}: {} locomotion runs, cache {}, report {}", config.display(), runs.len(), out.display(), results.display()));
+    log.line(format!("{}: {} locomotion runs, records {}, report {}", config.display(), runs.len(), out.display(), results.display()));
     if dry_run {
         for run in &runs {
             log.line(format!("{}: methods {:?}", run.id, run.config.methods.iter().map(|m| m.name()).collect::<Vec<_>>()));
         }
         return Ok(());
     }
-    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), workers, device }, &log)?;
+    let cache = cache.unwrap_or_else(|| PathBuf::from("runs").join("locomotion-cache"));
+    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), cache, workers, device }, &log)?;
     let index = LocomotionIndex { name: experiment.name.clone(), config_file: config.to_path_buf(), results, runs: records.iter().map(|r| r.id.clone()).collect(), ablation: experiment.ablation.clone() };
     index.save(&out)?;
     for path in write_locomotion_report(&index, &records)? {

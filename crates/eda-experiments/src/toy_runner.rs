@@ -257,11 +257,17 @@ impl TrainingStage<'_> {
         let bar = self.log.bar(label, steps);
         let mut record = Curve::recorder(curve_every);
         let start = Instant::now();
+        let tenth = (steps / 10).max(1);
         let mut on_step = |step: usize, loss: f64| {
             record(Some((step, loss)));
             if step % 10 == 0 {
                 bar.set_position(step as u64);
                 bar.set_message(format!("{loss:.4}"));
+            }
+            // Without a terminal the bar is hidden; a log needs a sign of life.
+            if bar.is_hidden() && (step + 1) % tenth == 0 {
+                let rate = (step + 1) as f64 / start.elapsed().as_secs_f64();
+                self.log.line(format!("[{}] {}: step {}/{steps}, loss {loss:.4}, {rate:.0} steps/s", self.run, self.name, step + 1));
             }
         };
         // In-stage state every ~10 % of the steps: a kill loses at most that much work.

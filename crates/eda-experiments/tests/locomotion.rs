@@ -72,7 +72,10 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     let config = dir.join("tiny.yaml");
     std::fs::write(&config, CONFIG).unwrap();
     let out = dir.join("out");
-    let run = |out: &Path| eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", out.join("report").to_str().unwrap(), "--workers", "2"]);
+    let run = |out: &Path| {
+        let (report, cache) = (out.join("report"), out.join("cache"));
+        eda(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--results", report.to_str().unwrap(), "--cache", cache.to_str().unwrap(), "--workers", "2"])
+    };
     check(&run(&out));
 
     // The dataset stage is `eda data generate` with the same recipe, size and seed.
