@@ -163,6 +163,33 @@ pub fn medium_snapshot(snapshots: &[Snapshot]) -> Option<&Snapshot> {
     snapshots.iter().find(|s| s.return_mean >= expert.return_mean / 3.0)
 }
 
+/// The snapshots any recipe reads: every one up to the medium snapshot (medium-replay) and the
+/// last (expert). A published run needs only these files.
+pub fn recipe_snapshots(snapshots: &[Snapshot]) -> Vec<&Snapshot> {
+    let (Some(medium), Some(last)) = (medium_snapshot(snapshots), snapshots.last()) else { return Vec::new() };
+    snapshots.iter().filter(|s| s.step <= medium.step || s.step == last.step).collect()
+}
+
+/// Copies what the recipes need from the SAC run folder `run` into `out`: `run.json`, the
+/// whole manifest and the [`recipe_snapshots`] files. Returns the copied snapshots.
+pub fn publish_snapshots(run: &Path, out: &Path) -> Result<Vec<Snapshot>, EnvError> {
+    let io = |path: &Path, e: std::io::Error| EnvError::Invalid { what: format!("{}: {e}", path.display()) };
+    let snapshots = read_snapshots(run)?;
+    let needed: Vec<Snapshot> = recipe_snapshots(&snapshots).into_iter().cloned().collect();
+    if needed.is_empty() {
+        return Err(EnvError::Invalid { what: format!("{}: no policy snapshots to publish", run.display()) });
+    }
+    std::fs::create_dir_all(out.join("snapshots")).map_err(|e| io(out, e))?;
+    let mut files = vec![(run.join("run.json"), out.join("run.json"))];
+    files.push((run.join("snapshots").join("manifest.json"), out.join("snapshots").join("manifest.json")));
+    files.extend(needed.iter().map(|s| (run.join("snapshots").join(&s.file), out.join("snapshots").join(&s.file))));
+    for (from, to) in files {
+        let bytes = std::fs::read(&from).map_err(|e| io(&from, e))?;
+        eda_models::checkpoint::write_atomic(&to, &bytes).map_err(|e| EnvError::Invalid { what: e.to_string() })?;
+    }
+    Ok(needed)
+}
+
 fn load_policy(run: &Path, snapshot: &Snapshot, device: &Device) -> Result<SacPolicy, EnvError> {
     eda_models::checkpoint::load(&run.join("snapshots").join(&snapshot.file), device).map_err(|e| EnvError::Invalid { what: e.to_string() })
 }
@@ -214,7 +241,8 @@ pub fn generate(task: LocomotionTask, recipe: Recipe, run: &Path, size: usize, s
     }
     let meta = TransitionsMeta {
         environment: task.name().into(),
-        source: format!("recipe:{recipe} snapshots {used:?} of {}", run.display()),
+        // Not the folder: the same snapshots give the same bytes wherever they are.
+        source: format!("recipe:{recipe} snapshots {used:?}"),
         seed,
         observation_dim: task.observation_dim(),
         action_dim: task.action_dim(),

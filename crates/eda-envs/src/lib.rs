@@ -49,4 +49,4 @@ pub use sac_agent::{timing as sac_timing, PolicySample, SacAgent, SacLosses, Sac
 #[cfg(feature = "mujoco")]
 pub use sac_training::{evaluate_policy, read_run_config, read_snapshots, train_sac, SacConfig, Snapshot};
 #[cfg(feature = "mujoco")]
-pub use dataset_recipes::{generate, medium_snapshot, DatasetCard, Recipe};
+pub use dataset_recipes::{generate, medium_snapshot, publish_snapshots, recipe_snapshots, DatasetCard, Recipe};

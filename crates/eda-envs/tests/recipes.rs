@@ -1,9 +1,10 @@
 //! The dataset recipes on the snapshots of a tiny SAC run: deterministic regeneration (same
-//! bytes for the same seed), the medium-snapshot rule, and how each recipe composes its data.
+//! bytes for the same seed), the medium-snapshot rule, how each recipe composes its data, and
+//! a published series (only the files the recipes read) giving the same bytes.
 #![cfg(feature = "mujoco")]
 
 use burn::tensor::Device;
-use eda_envs::{generate, medium_snapshot, train_sac, LocomotionTask, Recipe, SacConfig};
+use eda_envs::{generate, medium_snapshot, publish_snapshots, train_sac, LocomotionTask, Recipe, SacConfig};
 
 #[test]
 fn recipes_regenerate_identically_and_compose_as_specified() {
@@ -46,6 +47,22 @@ fn recipes_regenerate_identically_and_compose_as_specified() {
             }
         }
     }
+
+    // A published series holds only what the recipes read, and gives the same bytes.
+    let published = run.join("published");
+    let copied = publish_snapshots(&run, &published).unwrap();
+    let expected: Vec<usize> = snapshots.iter().filter(|s| s.step <= medium.step || s.step == expert.step).map(|s| s.step).collect();
+    assert_eq!(copied.iter().map(|s| s.step).collect::<Vec<_>>(), expected);
+    assert_eq!(std::fs::read_dir(published.join("snapshots")).unwrap().count(), expected.len() + 1, "the files and the manifest");
+    for recipe in Recipe::ALL {
+        let (from_run, _) = generate(task, recipe, &run, size, 11, &device).unwrap();
+        let (from_published, _) = generate(task, recipe, &published, size, 11, &device).unwrap();
+        let (a, b) = (dir.join(format!("{recipe}-run.parquet")), dir.join(format!("{recipe}-published.parquet")));
+        from_run.write_parquet(&a).unwrap();
+        from_published.write_parquet(&b).unwrap();
+        assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(), "{recipe}: the published series gives other bytes");
+    }
+
     let e = generate(task, Recipe::Medium, &run.join("nothing"), size, 0, &device).unwrap_err().to_string();
     assert!(e.contains("no policy snapshots") && e.contains("eda sac"), "{e}");
 }

@@ -161,6 +161,17 @@ enum DataCommand {
         out: PathBuf,
     },
     /// Print a transitions file's metadata and column statistics.
+    /// Copy what the dataset recipes need from a SAC run folder (run.json, the manifest, the
+    /// snapshots up to medium and the last) into a folder to commit, e.g. snapshots/sac/hopper.
+    #[cfg(feature = "mujoco")]
+    Publish {
+        /// The SAC run folder (`eda sac --out`).
+        #[arg(long)]
+        run: PathBuf,
+        /// Where the published series goes.
+        #[arg(long)]
+        out: PathBuf,
+    },
     Inspect {
         /// A Parquet transitions file.
         file: PathBuf,
@@ -248,6 +259,18 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
         Command::Data { command: DataCommand::Minari { file, env, out } } => import(&file, &env, &out, "minari", eda_data::import_minari),
         #[cfg(feature = "mujoco")]
         Command::Data { command: DataCommand::Generate { name, run, size, seed, out } } => generate_dataset(&name, run.as_deref(), size, seed, &out),
+        #[cfg(feature = "mujoco")]
+        Command::Data { command: DataCommand::Publish { run, out } } => {
+            if !run.join("agent.ckpt").exists() {
+                eprintln!("data: warning: {} has not finished its budget (no agent.ckpt); its last snapshot is not final", run.display());
+            }
+            let published = eda_envs::publish_snapshots(&run, &out).map_err(|e| ExperimentError::Stage { stage: "publish".into(), why: e.to_string() })?;
+            for s in &published {
+                eprintln!("data: {} step {}: return {:.1}, score {:.1}", s.file, s.step, s.return_mean, s.score);
+            }
+            eprintln!("data: published {} snapshots of {} into {}", published.len(), run.display(), out.display());
+            Ok(())
+        }
         Command::Data { command: DataCommand::Inspect { file } } => {
             let set = eda_data::Transitions::read_parquet(&file).map_err(|e| ExperimentError::Stage { stage: "inspect".into(), why: e.to_string() })?;
             print!("{}", inspect(&set));
