@@ -9,10 +9,18 @@ use thiserror::Error;
 pub enum AlignError {
     /// An impossible setting or malformed input.
     #[error("{what}")]
-    Invalid { what: String },
+    Invalid {
+        /// What is wrong.
+        what: String,
+    },
     /// A config field with an unusable value.
     #[error("invalid alignment config: field `{field}`: {why}")]
-    Config { field: String, why: String },
+    Config {
+        /// The field, dotted below its section.
+        field: String,
+        /// Why the value cannot be used.
+        why: String,
+    },
     /// From the models.
     #[error(transparent)]
     Model(#[from] ModelError),

@@ -1,12 +1,5 @@
-//! # eda-align
-//!
-//! Alignment of a diffusion behavior model: the alignment set (K candidates per state with
-//! their values), EDA's value loss (M7) and the preference losses it is compared with (M8,
-//! DPO, Plackett-Luce, IPO), the aligner that fine-tunes a copy of the behavior BDM against the
-//! frozen original, best-of-N action selection, and the 2D bandit pipeline of TOY.md as stages.
-//!
-//! It does not own the models or sampler (eda-models), the toy tasks and metrics (eda-data) or
-//! critics (eda-critic); the labels are whatever values the caller attaches to candidates.
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 mod aligner;
 mod alignment_loss;

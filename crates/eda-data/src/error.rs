@@ -7,14 +7,34 @@ use thiserror::Error;
 pub enum DataError {
     /// A toy task name that is not one of the six.
     #[error("unknown toy task `{name}` (known: {known})")]
-    UnknownTask { name: String, known: String },
+    UnknownTask {
+        /// The name given.
+        name: String,
+        /// The known names.
+        known: String,
+    },
     /// Data that cannot be used: `origin` is the file or importer, `column` the field.
     #[error("{origin}: {column}: {why}")]
-    Malformed { origin: String, column: String, why: String },
+    Malformed {
+        /// The file or importer.
+        origin: String,
+        /// The column or field.
+        column: String,
+        /// What is wrong with it.
+        why: String,
+    },
     /// Reading or writing a file failed.
     #[error("{}: {why}", path.display())]
-    Io { path: std::path::PathBuf, why: String },
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The failure.
+        why: String,
+    },
     /// An impossible argument or value.
     #[error("{what}")]
-    Invalid { what: String },
+    Invalid {
+        /// What is wrong.
+        what: String,
+    },
 }

@@ -1,14 +1,5 @@
-//! # eda-data
-//!
-//! The data of the EDA toolkit: the six 2D bandit tasks of TOY.md (generators with energies,
-//! a nearest-neighbour energy for arbitrary points, the reweighted alignment target) and the
-//! metrics compared across implementations (the fixed 901-bin histogram, its TV and noise
-//! floor, mean energies), and the epoch sampler that training loops draw minibatches from.
-//!
-//! It also holds the columnar `Transitions` set (Arrow arrays, Parquet files) that datasets
-//! are stored in, validated on every construction and load.
-//!
-//! It does not own models, critics or training loops; it has no deep-learning dependency.
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 pub mod benchmark;
 #[cfg(feature = "hdf5")]

@@ -20,7 +20,7 @@ pub struct RewardTerms {
     pub ctrl: f64,
     /// `healthy_reward` if healthy, else 0 (always 0 for HalfCheetah).
     pub survive: f64,
-    /// qpos[0] after the step.
+    /// `qpos[0]` after the step.
     pub x_position: f64,
     /// `(x_after - x_before) / dt`.
     pub x_velocity: f64,

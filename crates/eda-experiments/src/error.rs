@@ -9,13 +9,30 @@ use thiserror::Error;
 pub enum ExperimentError {
     /// A config file that cannot be used (exit code 2).
     #[error("{}: {key}: {why}", file.display())]
-    Config { file: PathBuf, key: String, why: String },
+    Config {
+        /// The config file (or the command-line flag).
+        file: PathBuf,
+        /// The dotted key.
+        key: String,
+        /// Why its value cannot be used.
+        why: String,
+    },
     /// Reading or writing an artifact failed.
     #[error("{}: {why}", path.display())]
-    Io { path: PathBuf, why: String },
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The failure.
+        why: String,
+    },
     /// A stage failed.
     #[error("{stage}: {why}")]
-    Stage { stage: String, why: String },
+    Stage {
+        /// The stage (and run).
+        stage: String,
+        /// The failure.
+        why: String,
+    },
 }
 
 impl ExperimentError {

@@ -1,11 +1,5 @@
-//! # eda-experiments
-//!
-//! The `eda` command line: YAML experiment files with includes and sweeps, the toy stage
-//! pipeline with its content-addressed artifact cache, the results store (Parquet metrics,
-//! summary CSV, Markdown tables), the plotters figures, and the IQL critic job.
-//!
-//! It owns no algorithm: models, data, alignment and metrics come from the other crates.
-//! Nothing depends on it.
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 mod artifact_cache;
 pub mod config;

@@ -1,4 +1,6 @@
 //! `eda`: run YAML experiments and sweeps, regenerate their reports, print speed tables.
+// The doc comments below are clap's help text, where `<name>` is meant literally.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -1,13 +1,5 @@
-//! # eda-models
-//!
-//! The generative models of the EDA toolkit: the VP noise schedule (M2), the Bottleneck
-//! Diffusion Model whose scalar energy's action-gradient is the score (M3, M4), the plain
-//! noise-prediction network of the diffusion-BC baseline, the DPM-Solver sampler they share,
-//! Gaussian and mixture behavior-cloning policies, and versioned checkpoints.
-//!
-//! It does not own datasets (eda-data), critics (eda-critic) or alignment (eda-align).
-//! Model code is backend-free: tensors carry their device, chosen at run time with
-//! [`device_from_name`].
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 mod action_box;
 mod activation;
