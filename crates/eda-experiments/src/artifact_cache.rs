@@ -42,6 +42,55 @@ impl ArtifactCache {
     }
 }
 
+impl ArtifactCache {
+    /// The checksum manifest: every finished artifact's name and FNV-1a 64 digest.
+    pub fn manifest_path(&self) -> PathBuf {
+        self.root.join("manifest.json")
+    }
+
+    /// The finished artifacts: everything but in-stage states (`.partial`), wall times
+    /// (`.seconds`), temporary files and the manifest itself, sorted by name.
+    fn artifacts(&self) -> Result<Vec<String>, ExperimentError> {
+        let entries = std::fs::read_dir(&self.root).map_err(|e| ExperimentError::io(&self.root, e))?;
+        let mut names: Vec<String> = entries
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|n| !n.starts_with('.') && !n.ends_with(".partial") && !n.ends_with(".seconds") && n != "manifest.json")
+            .collect();
+        names.sort();
+        Ok(names)
+    }
+
+    /// Writes the checksum manifest of the artifacts present now (after a run).
+    pub fn write_manifest(&self) -> Result<(), ExperimentError> {
+        let mut digests = std::collections::BTreeMap::new();
+        for name in self.artifacts()? {
+            let path = self.root.join(&name);
+            let bytes = std::fs::read(&path).map_err(|e| ExperimentError::io(&path, e))?;
+            digests.insert(name, format!("{:016x}", eda_models::checkpoint::fnv1a64(&bytes)));
+        }
+        write_json(&self.manifest_path(), &digests)
+    }
+
+    /// Checks every artifact against the manifest: returns the number checked, or an error
+    /// naming the first file that is missing, changed or not in the manifest.
+    pub fn verify(&self) -> Result<usize, ExperimentError> {
+        let manifest = self.manifest_path();
+        let digests: std::collections::BTreeMap<String, String> = read_json(&manifest)?;
+        for (name, digest) in &digests {
+            let path = self.root.join(name);
+            let bytes = std::fs::read(&path).map_err(|e| ExperimentError::io(&path, format!("listed in {} but unreadable: {e}", manifest.display())))?;
+            let actual = format!("{:016x}", eda_models::checkpoint::fnv1a64(&bytes));
+            if &actual != digest {
+                return Err(ExperimentError::io(&path, format!("checksum {actual}, the manifest says {digest}: the file changed or is damaged")));
+            }
+        }
+        if let Some(extra) = self.artifacts()?.into_iter().find(|n| !digests.contains_key(n)) {
+            return Err(ExperimentError::io(&self.root.join(extra), "not in the manifest (written after the last finished run)"));
+        }
+        Ok(digests.len())
+    }
+}
+
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
     eda_models::checkpoint::write_atomic(path, bytes).map_err(|e| ExperimentError::io(path, e))

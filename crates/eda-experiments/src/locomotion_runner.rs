@@ -393,6 +393,7 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         write_json(&dir.join("result.json"), &record)?;
         records.push(record);
     }
+    cache.write_manifest()?;
     Ok(records)
 }
 

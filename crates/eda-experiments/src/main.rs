@@ -51,6 +51,11 @@ enum Command {
         cache: Option<PathBuf>,
     },
     /// Regenerate the table, summary, metrics and figures of a finished run folder.
+    /// Check every cached artifact of an output folder against its checksum manifest.
+    Verify {
+        /// The cache folder (e.g. runs/toy-quickstart/cache or runs/locomotion-cache).
+        cache: PathBuf,
+    },
     Report {
         /// The run folder (the `--out` of `eda run`), e.g. runs/toy-quickstart.
         out: PathBuf,
@@ -222,6 +227,11 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
                 log.line(format!("wrote {}", path.display()));
             }
             log.line(format!("done in {:.1?}", start.elapsed()));
+            Ok(())
+        }
+        Command::Verify { cache } => {
+            let checked = eda_experiments::ArtifactCache::at(cache.clone()).verify()?;
+            eprintln!("verify: {checked} artifacts in {} match their checksums", cache.display());
             Ok(())
         }
         Command::Report { out } => {

@@ -35,22 +35,22 @@ pub struct Curve {
 }
 
 impl Curve {
-    fn recorder(every: usize) -> impl FnMut(Option<(usize, f64)>) -> Option<Curve> {
-        let mut curve = Curve { every, ..Curve::default() };
-        let mut window = Vec::with_capacity(every);
-        move |event| match event {
-            Some((step, loss)) => {
-                // Windows end at multiples of `every`, so a resumed stage's curve lines up.
-                window.push(loss);
-                if (step + 1) % every == 0 {
-                    curve.steps.push(step + 1);
-                    curve.values.push(window.iter().sum::<f64>() / window.len() as f64);
-                    window.clear();
-                }
-                None
-            }
-            None => Some(std::mem::take(&mut curve)),
+    /// Adds one step's loss; true when it completed a window. Windows end at multiples of
+    /// `every`; a resumed stage first drops the windows past its saved step (they are replayed).
+    fn record(&mut self, window: &mut Vec<f64>, step: usize, loss: f64) -> bool {
+        if window.is_empty() {
+            let replayed = self.steps.iter().position(|&end| end > step).unwrap_or(self.steps.len());
+            self.steps.truncate(replayed);
+            self.values.truncate(replayed);
         }
+        window.push(loss);
+        if (step + 1) % self.every != 0 {
+            return false;
+        }
+        self.steps.push(step + 1);
+        self.values.push(window.iter().sum::<f64>() / window.len() as f64);
+        window.clear();
+        true
     }
 }
 
@@ -255,11 +255,22 @@ impl TrainingStage<'_> {
             return Ok(false);
         }
         let bar = self.log.bar(label, steps);
-        let mut record = Curve::recorder(curve_every);
+        // The curve so far travels with the in-stage state, so that a resumed stage's curve
+        // is the uninterrupted one: states are saved on window boundaries, the curve at every
+        // window's end.
+        let curve_path = self.cache.path(self.name, self.key, "curve.partial");
+        let mut curve = match curve_path.exists() {
+            true => read_json::<Curve>(&curve_path)?,
+            false => Curve { every: curve_every, ..Curve::default() },
+        };
+        let mut window = Vec::with_capacity(curve_every);
+        let mut curve_error = None;
         let start = Instant::now();
         let tenth = (steps / 10).max(1);
         let mut on_step = |step: usize, loss: f64| {
-            record(Some((step, loss)));
+            if curve.record(&mut window, step, loss) && curve_error.is_none() {
+                curve_error = write_json(&curve_path, &curve).err();
+            }
             if step % 10 == 0 {
                 bar.set_position(step as u64);
                 bar.set_message(format!("{loss:.4}"));
@@ -270,13 +281,19 @@ impl TrainingStage<'_> {
                 self.log.line(format!("[{}] {}: step {}/{steps}, loss {loss:.4}, {rate:.0} steps/s", self.run, self.name, step + 1));
             }
         };
-        // In-stage state every ~10 % of the steps: a kill loses at most that much work.
-        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every: (steps / 10).max(1) };
+        // In-stage state every ~10 % of the steps (a whole number of curve windows): a kill
+        // loses at most that much work.
+        let every = ((steps / 10) / curve_every * curve_every).max(curve_every);
+        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every };
         train(&checkpoint, &mut on_step, &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
         bar.finish_and_clear();
+        if let Some(e) = curve_error {
+            return Err(e);
+        }
         // Wall time beside the artifact, not in it: the artifacts stay bit-identical across runs.
         write_seconds(&self.cache.path(self.name, self.key, "seconds"), start.elapsed().as_secs_f64())?;
-        write_json(&done, &record(None).expect("the curve"))?;
+        write_json(&done, &curve)?;
+        let _ = std::fs::remove_file(&curve_path);
         self.log.line(format!("[{}] {}: trained in {:.1?} -> {}", self.run, self.name, start.elapsed(), model_path.display()));
         Ok(true)
     }
@@ -389,6 +406,7 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     })?;
     let (records, computed): (Vec<RunRecord>, Vec<bool>) = records.into_iter().unzip();
     counts.record("metrics", &computed);
+    cache.write_manifest()?;
     Ok((records, counts))
 }
 
