@@ -184,3 +184,44 @@ fn every_bad_input_is_refused_with_file_and_field_and_no_output() {
     println!("{} of {} bad inputs refused as required", cases.len() - failures.len(), cases.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Files under `tests/corpus/<kind>/`, sorted.
+fn corpus_files(kind: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(kind);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    files
+}
+
+/// The stored corpus (seed inputs and what fuzzing found), through the same calls as the fuzz
+/// targets: no input may panic.
+#[cfg(all(feature = "hdf5", feature = "mujoco"))]
+#[test]
+fn the_stored_corpus_replays_without_a_panic() {
+    use eda_experiments::config::LoadedExperiment;
+    use eda_experiments::sweep::expand;
+    let configs = corpus_files("config");
+    for path in &configs {
+        let refused = match eda_experiments::locomotion_config::is_locomotion(path) {
+            Ok(true) => eda_experiments::locomotion_config::LocomotionExperiment::load(path, None).is_err(),
+            _ => LoadedExperiment::load(path).and_then(|e| expand(&e, None)).is_err(),
+        };
+        println!("corpus {}: {}", path.display(), if refused { "refused" } else { "accepted" });
+    }
+    let data = corpus_files("data");
+    let scratch = scratch().join("input");
+    for path in &data {
+        let bytes = std::fs::read(path).unwrap();
+        let Some((&which, rest)) = bytes.split_first() else { continue };
+        std::fs::write(&scratch, rest).unwrap();
+        let refused = match which % 5 {
+            0 => eda_data::Transitions::read_parquet(&scratch).is_err(),
+            1 => eda_align::AlignmentSet::read_parquet(&scratch).is_err(),
+            2 => eda_data::import_d4rl(&scratch, "hopper", "corpus").is_err(),
+            3 => eda_data::import_minari(&scratch, "hopper", "corpus").is_err(),
+            _ => eda_models::checkpoint::decode::<eda_models::Bdm>(rest, &scratch, &burn::tensor::Device::flex()).is_err(),
+        };
+        println!("corpus {}: {}", path.display(), if refused { "refused" } else { "accepted" });
+    }
+    println!("{} stored config inputs and {} stored data inputs replayed without a panic", configs.len(), data.len());
+}

@@ -1,0 +1,4 @@
+name: x
+tasks: [moons]
+sweep:
+  align.beta: []

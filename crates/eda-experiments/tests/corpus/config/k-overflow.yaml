@@ -1,0 +1,3 @@
+name: x
+tasks: [moons]
+toy: {k: 18446744073709551616}

@@ -1,0 +1,3 @@
+name: x
+datasets: [hopper-medium]
+locomotion: {k: 1e400}

@@ -1,0 +1,2 @@
+include: loop.yaml
+name: x

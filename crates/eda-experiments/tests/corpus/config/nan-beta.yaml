@@ -1,0 +1,3 @@
+name: x
+tasks: [moons]
+toy: {align: {beta: .nan}}
