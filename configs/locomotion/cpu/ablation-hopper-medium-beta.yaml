@@ -1,5 +1,5 @@
 # beta ablation on hopper-medium (CPU budget), a log grid around the Appendix E value 0.2.
-include: base.yaml
+include: table.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-beta
 locomotion:

@@ -1,10 +1,9 @@
 # Data-fraction ablation on hopper-medium (CPU budget): 1 / 10 / 100 % of the states get Q-labelled
 # candidates for alignment; the behavior model and critic see all data.
-include: base.yaml
+include: table.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-fraction
 locomotion:
-  align: {beta: 0.2}
   methods: [eda-value]
 sweep:
   alignment_fraction: [0.01, 0.1, 1.0]

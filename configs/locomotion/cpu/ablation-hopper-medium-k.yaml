@@ -1,9 +1,8 @@
 # K ablation on hopper-medium (CPU budget): value (M7) vs preference (M8) alignment.
-include: base.yaml
+include: table.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-k
 locomotion:
-  align: {beta: 0.2}
   methods: [eda-value, eda-preference]
 sweep:
   k: [2, 4, 8, 16, 32]

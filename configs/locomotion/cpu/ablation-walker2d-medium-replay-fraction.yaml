@@ -1,10 +1,9 @@
 # Data-fraction ablation on walker2d-medium-replay (CPU budget): 1 / 10 / 100 % of the states get Q-labelled
 # candidates for alignment; the behavior model and critic see all data.
-include: base.yaml
+include: table.yaml
 datasets: [walker2d-medium-replay]
 name: locomotion-cpu-ablation-walker2d-medium-replay-fraction
 locomotion:
-  align: {beta: 0.1}
   methods: [eda-value]
 sweep:
   alignment_fraction: [0.01, 0.1, 1.0]

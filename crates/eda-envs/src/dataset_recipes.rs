@@ -26,7 +26,7 @@ use crate::sac_training::{read_run_config, read_snapshots};
 use crate::{normalized_score, EnvError, LocomotionEnv, LocomotionTask, SacPolicy, Snapshot};
 
 /// A D4RL recipe.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Recipe {
     /// Uniform-random actions.
     Random,

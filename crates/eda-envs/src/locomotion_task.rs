@@ -26,7 +26,7 @@ pub enum ResetNoise {
 }
 
 /// Hopper-v5, HalfCheetah-v5 or Walker2d-v5.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LocomotionTask {
     /// Hopper-v5: |S| = 11, |A| = 3.
     Hopper,

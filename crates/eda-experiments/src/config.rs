@@ -116,7 +116,7 @@ pub(crate) fn read_merged(path: &Path, depth: usize) -> Result<Value, Experiment
 }
 
 /// Deep merge: mappings merge key by key, anything else in `over` replaces `base`.
-fn merge(base: &mut Value, over: Value) {
+pub(crate) fn merge(base: &mut Value, over: Value) {
     match (base, over) {
         (Value::Mapping(base), Value::Mapping(over)) => {
             for (key, value) in over {

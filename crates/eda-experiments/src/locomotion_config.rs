@@ -9,7 +9,8 @@
 //! seeds: [0, 1, 2]
 //! locomotion:                      # LocomotionConfig fields
 //!   snapshot_root: ../../../snapshots/sac   # relative to this file; holds <env>/
-//!   align: {beta: 0.2}
+//! dataset_overrides:               # per dataset, merged over `locomotion`
+//!   hopper-medium: {align: {beta: 0.2}}
 //! sweep:                           # dotted LocomotionConfig fields, Cartesian product
 //!   k: [2, 4, 8, 16, 32]
 //! ```
@@ -26,7 +27,7 @@ use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
-use crate::config::{config_error, read_merged, typed};
+use crate::config::{config_error, merge, read_merged, typed};
 use crate::sweep::{combinations, run_suffix, set_path};
 use crate::ExperimentError;
 
@@ -96,7 +97,7 @@ impl fmt::Display for Method {
 }
 
 /// A generated dataset: `<env>-<recipe>`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct DatasetName {
     /// The environment.
     pub task: LocomotionTask,
@@ -268,6 +269,10 @@ pub struct LocomotionExperiment {
     pub seeds: Vec<u64>,
     /// Overrides of the run defaults (a partial [`LocomotionConfig`]).
     pub locomotion: Value,
+    /// Further overrides for single datasets (e.g. EDA's beta per task), merged over
+    /// `locomotion`; datasets not in `datasets` are ignored, so a file can narrow the list.
+    #[serde(default)]
+    pub dataset_overrides: BTreeMap<DatasetName, Value>,
     /// Lists of values for dotted `LocomotionConfig` fields.
     #[serde(default)]
     pub sweep: BTreeMap<String, Vec<Value>>,
@@ -333,6 +338,12 @@ impl LocomotionExperiment {
             for &seed in seeds {
                 for combo in combinations(&experiment.sweep) {
                     let mut section = experiment.locomotion.clone();
+                    if let Some(over) = experiment.dataset_overrides.get(dataset) {
+                        if !matches!(over, Value::Mapping(_)) {
+                            return Err(config_error(path, format!("dataset_overrides.{dataset}"), "expected a mapping of LocomotionConfig fields"));
+                        }
+                        merge(&mut section, over.clone());
+                    }
                     for (key, value) in &combo {
                         set_path(&mut section, key, value.clone()).map_err(|why| config_error(path, format!("sweep.{key}"), why))?;
                     }

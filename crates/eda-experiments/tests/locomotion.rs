@@ -54,9 +54,12 @@ locomotion:
   critic: {steps: 200, batch_size: 64}
   awr: {steps: 100, batch_size: 64}
   alignment_fraction: 0.05
-  align: {steps: 30, batch_states: 16, beta: 0.2}
+  align: {steps: 30, batch_states: 16, beta: 1.0}
   sampler: {steps: 6}
   episodes: 2
+dataset_overrides:
+  hopper-medium: {align: {beta: 0.2}}
+  walker2d-medium: {align: {beta: 0.5}}
 sweep:
   k: [2, 4]
 ablation: k
@@ -106,6 +109,7 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
             }
         }
         assert!(record.dataset_score.is_finite() && record.dataset_rows == 3000);
+        assert_eq!(record.config.align.beta, 0.2, "the dataset's override");
     }
     // Methods that do not depend on K were evaluated once: the same scores in both runs.
     for (a, b) in records[0].methods.iter().zip(&records[1].methods) {
@@ -141,6 +145,7 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("k: [2, 4]", "k: [1, 4]"), "sweep.k"),
         (CONFIG.replace("[hopper-medium]", "[hopper-good]"), "datasets"),
         (CONFIG.replace("beta: 0.2", "beta: -1"), "locomotion.align.beta"),
+        (CONFIG.replace("walker2d-medium: {align", "walker2d-good: {align"), "dataset_overrides"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();

@@ -1,6 +1,0 @@
-# halfcheetah-medium-replay at the CPU budget (base.yaml); EDA's beta from METHOD.md, Appendix E.
-include: base.yaml
-name: locomotion-cpu-halfcheetah-medium-replay
-datasets: [halfcheetah-medium-replay]
-locomotion:
-  align: {beta: 0.2}

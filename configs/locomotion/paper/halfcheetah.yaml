@@ -1,0 +1,4 @@
+# The halfcheetah rows of the locomotion table (table.yaml; the cache is shared, so the table reuses them).
+include: table.yaml
+name: locomotion-paper-halfcheetah
+datasets: [halfcheetah-medium, halfcheetah-medium-replay, halfcheetah-medium-expert]

@@ -1,6 +1,0 @@
-# walker2d-medium-replay at the paper budget (base.yaml); EDA's beta from METHOD.md, Appendix E.
-include: base.yaml
-name: locomotion-paper-walker2d-medium-replay
-datasets: [walker2d-medium-replay]
-locomotion:
-  align: {beta: 0.1}
