@@ -311,6 +311,22 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             rows.extend(eda_critic::benchmark::reference_table(&device));
             rows.extend(eda_align::benchmark::reference_table(&device));
             print!("{}", eda_models::benchmark::markdown(&rows));
+            #[cfg(feature = "mujoco")]
+            {
+                // The stages of a locomotion run at the CPU budget (hopper's sizes).
+                let c = eda_experiments::locomotion_config::LocomotionConfig::default();
+                let net = c.task_net();
+                let sampler = eda_models::DpmSolverConfig { clip: None, ..c.sampler.clone() };
+                let rows = vec![
+                    eda_models::benchmark::bdm_train_step(&net, c.pretrain.batch_size, &device),
+                    eda_models::benchmark::eps_net_train_step(&net, c.pretrain.batch_size, &device),
+                    eda_align::benchmark::alignment_step(&net, c.align.batch_states, c.k, &device),
+                    eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
+                    eda_models::benchmark::bdm_sampling(&net, c.episodes, c.best_of, &sampler, &device),
+                ];
+                println!("\nlocomotion CPU budget (configs/locomotion/cpu/base.yaml), hopper sizes |S| = 11, |A| = 3:\n");
+                print!("{}", eda_models::benchmark::markdown(&rows));
+            }
             let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;
             println!("\n| data path | s | rate |\n|---|---:|---:|");
             for row in data {
