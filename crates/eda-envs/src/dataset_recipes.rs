@@ -88,6 +88,8 @@ pub struct DatasetCard {
     pub return_max: f64,
     /// D4RL normalised score of the mean return.
     pub score: f64,
+    /// Episodes per tenth of `[return_min, return_max]` (medium-expert's is bimodal).
+    pub return_histogram: Vec<usize>,
     /// The snapshots the data came from (none for random).
     pub snapshots: Vec<usize>,
     /// The generation seed.
@@ -101,15 +103,22 @@ impl DatasetCard {
         let n = returns.len() as f64;
         let mean = returns.iter().sum::<f64>() / n;
         let std = (returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
+        let (min, max) = returns.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| (a.min(r), b.max(r)));
+        let mut return_histogram = vec![0; 10];
+        for r in &returns {
+            let bin = if max > min { (((r - min) / (max - min)) * 10.0) as usize } else { 0 };
+            return_histogram[bin.min(9)] += 1;
+        }
         Self {
             name: format!("{task}-{recipe}"),
             size: set.len(),
             episodes: returns.len(),
             return_mean: mean,
             return_std: std,
-            return_min: returns.iter().cloned().fold(f64::INFINITY, f64::min),
-            return_max: returns.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            return_min: min,
+            return_max: max,
             score: normalized_score(mean, task.reference_returns()),
+            return_histogram,
             snapshots,
             seed,
         }

@@ -32,6 +32,7 @@ fn recipes_regenerate_identically_and_compose_as_specified() {
         let (other, _) = generate(task, recipe, &run, size, 12, &device).unwrap();
         assert_ne!(other.actions(), set.actions(), "{recipe}: another seed should give other data");
         eprintln!("{}: {} transitions, {} episodes, return {:.1} +- {:.1} [{:.1}, {:.1}], score {:.1}, snapshots {:?}", card.name, card.size, card.episodes, card.return_mean, card.return_std, card.return_min, card.return_max, card.score, card.snapshots);
+        assert_eq!(card.return_histogram.iter().sum::<usize>(), card.episodes, "{recipe}: every episode in one bin");
         // Episodes end in a terminal or a timeout, and nowhere else.
         let ends: Vec<usize> = (0..set.len()).filter(|&i| i + 1 == set.len() || set.episode_ids()[i + 1] != set.episode_ids()[i]).collect();
         assert!(ends.iter().all(|&i| set.terminals()[i] || set.timeouts()[i]), "{recipe}: an episode ends without a flag");
