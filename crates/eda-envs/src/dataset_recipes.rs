@@ -89,6 +89,7 @@ pub struct DatasetCard {
     /// D4RL normalised score of the mean return.
     pub score: f64,
     /// Episodes per tenth of `[return_min, return_max]` (medium-expert's is bimodal).
+    #[serde(default)]
     pub return_histogram: Vec<usize>,
     /// The snapshots the data came from (none for random).
     pub snapshots: Vec<usize>,
