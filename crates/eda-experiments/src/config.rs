@@ -86,9 +86,21 @@ fn read_yaml(path: &Path) -> Result<Value, ExperimentError> {
     serde_yaml::from_str(&text).map_err(|e| config_error(path, "-", format!("not valid YAML: {e}")))
 }
 
-/// Reads `path` as YAML (no includes) and type-checks it as `T`, naming file and key in errors.
-pub fn load_typed<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
-    typed(path, "", read_yaml(path)?)
+/// Reads `path` as YAML (no includes) and type-checks it as `T` over `T`'s defaults, naming
+/// file and key in errors.
+pub fn load_typed<T: Default + Serialize + serde::de::DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
+    typed_over_defaults(path, "", read_yaml(path)?)
+}
+
+/// `value` merged over `T::default()` and type-checked. A partial nested section then keeps
+/// the defaults of the whole config (e.g. the toy run's alignment budget) instead of taking
+/// the nested type's own defaults, which serde's `default` would give it.
+pub fn typed_over_defaults<T: Default + Serialize + serde::de::DeserializeOwned>(file: &Path, prefix: &str, value: Value) -> Result<T, ExperimentError> {
+    let mut merged = serde_yaml::to_value(T::default()).expect("defaults serialise");
+    if !matches!(value, Value::Null) {
+        merge(&mut merged, value);
+    }
+    typed(file, prefix, merged)
 }
 
 /// Reads a YAML file and merges its `include` chain (paths relative to the including file).

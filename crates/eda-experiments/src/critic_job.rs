@@ -12,13 +12,13 @@ use eda_critic::{train_iql, Iql, IqlConfig, IqlNetConfig};
 use eda_data::Transitions;
 use eda_models::TrainingCheckpoint;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::{config_error, load_typed};
 use crate::ExperimentError;
 
 /// The YAML of a critic job; every field has the reference default.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CriticJob {
     /// Hidden widths of Q1, Q2 and V.

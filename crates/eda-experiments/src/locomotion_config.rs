@@ -27,7 +27,7 @@ use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
-use crate::config::{config_error, merge, read_merged, typed};
+use crate::config::{config_error, merge, read_merged, typed, typed_over_defaults};
 use crate::sweep::{combinations, run_suffix, set_path};
 use crate::ExperimentError;
 
@@ -166,7 +166,7 @@ pub struct LocomotionConfig {
     pub k: usize,
     /// Alignment (alpha, beta, optimiser, budget; `loss` is set per method).
     pub align: AlignConfig,
-    /// The sampler of every diffusion policy (clipped to the action box).
+    /// The sampler of every diffusion policy (`clip` is set to the task's action box).
     pub sampler: DpmSolverConfig,
     /// Evaluation episodes per model.
     pub episodes: usize,
@@ -195,7 +195,7 @@ impl Default for LocomotionConfig {
             awr: AwrConfig { steps: 10_000, ..AwrConfig::default() },
             k: 16,
             align: AlignConfig { alpha: 3.0, beta: 1.0, learning_rate: 1e-4, batch_states: 64, steps: 1500, ..AlignConfig::default() },
-            sampler: DpmSolverConfig { clip: Some((vec![-1.0], vec![1.0])), ..DpmSolverConfig::default() },
+            sampler: DpmSolverConfig::default(),
             episodes: 10,
             best_of: 4,
             methods: Method::ALL.to_vec(),
@@ -349,7 +349,7 @@ impl LocomotionExperiment {
                     }
                     set_path(&mut section, "dataset", Value::String(dataset.to_string())).expect("a mapping");
                     set_path(&mut section, "seed", Value::Number(seed.into())).expect("a mapping");
-                    let mut config: LocomotionConfig = typed(path, "locomotion", section)?;
+                    let mut config: LocomotionConfig = typed_over_defaults(path, "locomotion", section)?;
                     config.validate().map_err(|(field, why)| {
                         let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
                         config_error(path, key, why)

@@ -7,7 +7,7 @@ use eda_align::toy_pipeline::ToyConfig;
 use eda_align::AlignError;
 use serde_yaml::{Mapping, Value};
 
-use crate::config::{config_error, typed, LoadedExperiment};
+use crate::config::{config_error, typed_over_defaults, LoadedExperiment};
 use crate::ExperimentError;
 
 /// One run of an experiment.
@@ -88,7 +88,7 @@ pub fn expand(experiment: &LoadedExperiment, seeds: Option<&[u64]>) -> Result<Ve
                 }
                 set_path(&mut toy, "task", Value::String(task.name().into())).expect("toy is a mapping");
                 set_path(&mut toy, "seed", Value::Number(seed.into())).expect("toy is a mapping");
-                let mut toy: ToyConfig = typed(file, "toy", toy).map_err(|e| mention_sweep(e, combo))?;
+                let mut toy: ToyConfig = typed_over_defaults(file, "toy", toy).map_err(|e| mention_sweep(e, combo))?;
                 let dataset_digest = match &toy.dataset {
                     Some(path) => {
                         // Relative to the experiment file, like includes.
@@ -133,5 +133,27 @@ fn mention_sweep(error: ExperimentError, combo: &BTreeMap<String, Value>) -> Exp
             }
         }
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A partial nested section keeps the run's defaults for the fields it leaves out, not the
+    /// nested type's own (AlignConfig's 20k steps at batch 256 are the paper's, not the toy's).
+    #[test]
+    fn partial_sections_keep_the_run_defaults() {
+        let dir = std::env::temp_dir().join(format!("eda-sweep-defaults-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("partial.yaml");
+        std::fs::write(&path, "name: partial\ntasks: [moons]\ntoy:\n  align: {beta: 0.5}\n  pretrain: {steps: 10}\n").unwrap();
+        let runs = expand(&LoadedExperiment::load(&path).unwrap(), None).unwrap();
+        let (run, defaults) = (&runs[0].toy, ToyConfig::default());
+        assert_eq!(run.align.beta, 0.5);
+        assert_eq!(run.align, eda_align::AlignConfig { beta: 0.5, ..defaults.align.clone() }, "the toy's alignment defaults");
+        assert_eq!(run.pretrain, eda_models::PretrainConfig { steps: 10, ..defaults.pretrain.clone() });
+        assert_eq!(run.net, defaults.net);
+        assert_ne!(run.align.steps, eda_align::AlignConfig::default().steps, "not AlignConfig's own default");
     }
 }

@@ -209,7 +209,10 @@ fn the_stored_corpus_replays_without_a_panic() {
         println!("corpus {}: {}", path.display(), if refused { "refused" } else { "accepted" });
     }
     let data = corpus_files("data");
-    let scratch = scratch().join("input");
+    // Its own folder: `scratch()` is the other test's, which runs beside this one.
+    let dir = std::env::temp_dir().join(format!("eda-corpus-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = dir.join("input");
     for path in &data {
         let bytes = std::fs::read(path).unwrap();
         let Some((&which, rest)) = bytes.split_first() else { continue };
