@@ -2,19 +2,25 @@
 import json, os
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-out = ["# SAC learning curves (partial runs)", "",
-       "From `eda sac --env <env> --config configs/sac/reference.yaml --seed 0 --out runs/sac/<env>-s0`",
-       "(the reference budget is 1M steps; these runs were stopped by the end of the session at the",
-       "step shown and resume from runs/sac/ with the same command). Each row: the actor at that",
+out = ["# SAC learning curves", "",
+       "From `eda sac --env <env> --config <config> --seed 0 --out runs/sac/<env>-s0` (the config and",
+       "step budget of each run are in its run.json, repeated below). Each row: the actor at that",
        "step, evaluated over 10 episodes with deterministic actions (seeds fixed across snapshots).",
-       "Two runs shared the two cores with other work: 45-85 environment steps per second each.", ""]
+       "The runs shared the two cores with each other and with other work (20-85 environment steps",
+       "per second each, about 120 on a free core); an unfinished run resumes from runs/sac/ with the",
+       "same command.", ""]
 for env in ["hopper", "walker2d", "halfcheetah"]:
     path = os.path.join(ROOT, f"runs/sac/{env}-s0/snapshots/manifest.json")
     if not os.path.exists(path):
         continue
     m = json.load(open(path))
-    out += [f"## {env} (seed 0)", "", "| step | return | std | normalised score |", "|---:|---:|---:|---:|"]
+    run = json.load(open(os.path.join(ROOT, f"runs/sac/{env}-s0/run.json")))
+    finished = os.path.exists(os.path.join(ROOT, f"runs/sac/{env}-s0/agent.ckpt"))
+    budget = run["config"]["total_steps"]
+    status = f"finished its {budget}-step budget" if finished else f"stopped at step {m[-1]['step']} of {budget} (resumable)"
+    out += [f"## {env} (seed 0): {status}", "", "| step | return | std | normalised score |", "|---:|---:|---:|---:|"]
     out += [f"| {s['step']} | {s['return_mean']:.1f} | {s['return_std']:.1f} | {s['score']:.1f} |" for s in m]
     best = max(m, key=lambda s: s['score'])
-    out += ["", f"Best so far: step {best['step']}, score {best['score']:.1f}.", ""]
+    last = m[-1]
+    out += ["", f"Best: step {best['step']}, score {best['score']:.1f}. Last (the expert of the recipes once finished): step {last['step']}, score {last['score']:.1f}.", ""]
 open(os.path.join(ROOT, "results/sac/README.md"), "w").write("\n".join(out) + "\n")
