@@ -71,15 +71,20 @@ pub(crate) fn read_f32_lists(batch: &RecordBatch, name: &str, width: Option<usiz
 pub(crate) fn read_batches(path: &Path, meta_key: &str) -> Result<(String, Vec<RecordBatch>), DataError> {
     let io = |why: String| DataError::Io { path: path.to_path_buf(), why };
     let file = File::open(path).map_err(|e| io(e.to_string()))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| io(format!("not a Parquet file: {e}")))?;
-    let meta = builder.schema().metadata().get(meta_key).cloned().ok_or_else(|| DataError::Malformed {
-        origin: path.display().to_string(),
-        column: "metadata".into(),
-        why: format!("no `{meta_key}` entry"),
-    })?;
-    let reader = builder.with_batch_size(1 << 16).build().map_err(|e| io(e.to_string()))?;
-    let batches = reader.collect::<Result<Vec<_>, _>>().map_err(|e| io(e.to_string()))?;
-    Ok((meta, batches))
+    // The parquet crate panics on some malformed footers (an unknown enum value in its thrift
+    // decoder, found by fuzzing): a damaged file is an error here, not a crash.
+    let decoded = std::panic::catch_unwind(move || {
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| io(format!("not a Parquet file: {e}")))?;
+        let meta = builder.schema().metadata().get(meta_key).cloned().ok_or_else(|| DataError::Malformed {
+            origin: path.display().to_string(),
+            column: "metadata".into(),
+            why: format!("no `{meta_key}` entry"),
+        })?;
+        let reader = builder.with_batch_size(1 << 16).build().map_err(|e| io(e.to_string()))?;
+        let batches = reader.collect::<Result<Vec<_>, _>>().map_err(|e| io(e.to_string()))?;
+        Ok((meta, batches))
+    });
+    decoded.unwrap_or_else(|_| Err(io("malformed Parquet file (its decoder gave up)".into())))
 }
 
 /// Writes equally long f32 vector columns and `meta` (JSON) under `meta_key`, atomically.
