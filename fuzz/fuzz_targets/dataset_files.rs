@@ -7,6 +7,10 @@ use burn::tensor::Device;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
+    // The readers catch panics of the decoders they use (parquet, arrow-ipc); libfuzzer-sys's
+    // own hook would abort on those too, so only a panic that escapes counts as a crash.
+    static QUIET: std::sync::Once = std::sync::Once::new();
+    QUIET.call_once(|| std::panic::set_hook(Box::new(|_| {})));
     let Some((&which, bytes)) = data.split_first() else { return };
     let dir = std::env::temp_dir().join(format!("eda-fuzz-data-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
