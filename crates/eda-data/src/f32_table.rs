@@ -71,10 +71,20 @@ pub(crate) fn read_f32_lists(batch: &RecordBatch, name: &str, width: Option<usiz
 pub(crate) fn read_batches(path: &Path, meta_key: &str) -> Result<(String, Vec<RecordBatch>), DataError> {
     let io = |why: String| DataError::Io { path: path.to_path_buf(), why };
     let file = File::open(path).map_err(|e| io(e.to_string()))?;
+    let file_bytes = file.metadata().map(|m| m.len()).unwrap_or(0);
     // The parquet crate panics on some malformed footers (an unknown enum value in its thrift
     // decoder, found by fuzzing): a damaged file is an error here, not a crash.
     let decoded = std::panic::catch_unwind(move || {
         let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| io(format!("not a Parquet file: {e}")))?;
+        // A damaged footer can declare billions of rows; refuse what the file cannot hold
+        // (found by fuzzing: the read allocated without bound). 1024x leaves room for any
+        // real compression of these columns.
+        let metadata = builder.metadata();
+        let leaves = metadata.file_metadata().schema_descr().num_columns() as i128;
+        let declared = metadata.row_groups().iter().map(|g| (g.total_byte_size() as i128).max(g.num_rows() as i128 * leaves)).sum::<i128>();
+        if declared > 1024 * file_bytes as i128 + (16 << 20) {
+            return Err(io(format!("the metadata declares {declared} bytes of data, more than a {file_bytes}-byte file can hold")));
+        }
         let meta = builder.schema().metadata().get(meta_key).cloned().ok_or_else(|| DataError::Malformed {
             origin: path.display().to_string(),
             column: "metadata".into(),
