@@ -241,7 +241,7 @@ fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, ax
 /// Writes `<stem>.png` and `<stem>.svg` (600 pixels wide per panel) into `folder`.
 pub(crate) fn write_panels(folder: &Path, stem: &str, title: &str, axis: &str, panels: &[Panel]) -> Result<(), ExperimentError> {
     ensure_font()?;
-    let size = (600 * panels.len().max(1) as u32, 500);
+    let size = ((600 * panels.len().max(1) as u32).max(900), 500);
     let png = Staged::new(folder.join(format!("{stem}.png")));
     png.done(draw_panels(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, axis, panels))?;
     let svg = Staged::new(folder.join(format!("{stem}.svg")));
