@@ -50,7 +50,9 @@ pub struct ToyConfig {
 /// The quickstart's toy BDM: far narrower than the reference toy net (256 wide, 3 blocks x 4),
 /// which costs about 15 times more per step on a CPU.
 pub fn toy_net() -> NetConfig {
-    NetConfig { action_width: 32, hidden: 64, blocks: 2, expansion: 2, dropout: 0.0, ..NetConfig::toy() }
+    // `state_width` is unused without states; NetConfig's default keeps the cache keys (and so
+    // the sample streams, which are seeded from them) of the committed toy results.
+    NetConfig { action_width: 32, hidden: 64, blocks: 2, expansion: 2, dropout: 0.0, state_width: NetConfig::default().state_width, ..NetConfig::toy() }
 }
 
 /// Third order on log-SNR steps: the reference 15-step time-uniform solver is too coarse for the
