@@ -22,7 +22,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::sac_training::{read_run_config, read_snapshots};
+use crate::sac_training::{io, read_run_config, read_snapshots};
 use crate::{normalized_score, EnvError, LocomotionEnv, LocomotionTask, SacPolicy, Snapshot};
 
 /// A D4RL recipe.
@@ -183,7 +183,6 @@ pub fn recipe_snapshots(snapshots: &[Snapshot]) -> Vec<&Snapshot> {
 /// Copies what the recipes need from the SAC run folder `run` into `out`: `run.json`, the
 /// whole manifest and the [`recipe_snapshots`] files. Returns the copied snapshots.
 pub fn publish_snapshots(run: &Path, out: &Path) -> Result<Vec<Snapshot>, EnvError> {
-    let io = |path: &Path, e: std::io::Error| EnvError::Invalid { what: format!("{}: {e}", path.display()) };
     let snapshots = read_snapshots(run)?;
     let needed: Vec<Snapshot> = recipe_snapshots(&snapshots).into_iter().cloned().collect();
     if needed.is_empty() {

@@ -127,7 +127,8 @@ struct Progress {
     next_eval: usize,
 }
 
-fn io(path: &Path, e: impl std::fmt::Display) -> EnvError {
+/// A failure at `path`.
+pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> EnvError {
     EnvError::Invalid { what: format!("{}: {e}", path.display()) }
 }
 

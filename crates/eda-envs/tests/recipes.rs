@@ -6,6 +6,14 @@
 use burn::tensor::Device;
 use eda_envs::{generate, medium_snapshot, publish_snapshots, train_sac, LocomotionTask, Recipe, SacConfig};
 
+/// Whether the two sets' Parquet files (written into `dir` under `name`) have the same bytes.
+fn same_bytes(dir: &std::path::Path, name: &str, a: &eda_data::Transitions, b: &eda_data::Transitions) -> bool {
+    let (path_a, path_b) = (dir.join(format!("{name}-a.parquet")), dir.join(format!("{name}-b.parquet")));
+    a.write_parquet(&path_a).unwrap();
+    b.write_parquet(&path_b).unwrap();
+    std::fs::read(&path_a).unwrap() == std::fs::read(&path_b).unwrap()
+}
+
 #[test]
 fn recipes_regenerate_identically_and_compose_as_specified() {
     let task = LocomotionTask::Hopper;
@@ -25,10 +33,7 @@ fn recipes_regenerate_identically_and_compose_as_specified() {
     for recipe in Recipe::ALL {
         let (set, card) = generate(task, recipe, &run, size, 11, &device).unwrap();
         let (again, _) = generate(task, recipe, &run, size, 11, &device).unwrap();
-        let (a, b) = (dir.join(format!("{recipe}-a.parquet")), dir.join(format!("{recipe}-b.parquet")));
-        set.write_parquet(&a).unwrap();
-        again.write_parquet(&b).unwrap();
-        assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(), "{recipe}: regeneration changed the bytes");
+        assert!(same_bytes(&dir, &format!("{recipe}-again"), &set, &again), "{recipe}: regeneration changed the bytes");
         let (other, _) = generate(task, recipe, &run, size, 12, &device).unwrap();
         assert_ne!(other.actions(), set.actions(), "{recipe}: another seed should give other data");
         eprintln!("{}: {} transitions, {} episodes, return {:.1} +- {:.1} [{:.1}, {:.1}], score {:.1}, snapshots {:?}", card.name, card.size, card.episodes, card.return_mean, card.return_std, card.return_min, card.return_max, card.score, card.snapshots);
@@ -58,10 +63,7 @@ fn recipes_regenerate_identically_and_compose_as_specified() {
     for recipe in Recipe::ALL {
         let (from_run, _) = generate(task, recipe, &run, size, 11, &device).unwrap();
         let (from_published, _) = generate(task, recipe, &published, size, 11, &device).unwrap();
-        let (a, b) = (dir.join(format!("{recipe}-run.parquet")), dir.join(format!("{recipe}-published.parquet")));
-        from_run.write_parquet(&a).unwrap();
-        from_published.write_parquet(&b).unwrap();
-        assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(), "{recipe}: the published series gives other bytes");
+        assert!(same_bytes(&dir, &format!("{recipe}-published"), &from_run, &from_published), "{recipe}: the published series gives other bytes");
     }
 
     let e = generate(task, Recipe::Medium, &run.join("nothing"), size, 0, &device).unwrap_err().to_string();

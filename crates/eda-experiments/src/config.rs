@@ -163,9 +163,7 @@ impl LoadedExperiment {
     pub fn load(path: &Path) -> Result<Self, ExperimentError> {
         let merged = read_merged(path, 0)?;
         let config: ExperimentConfig = typed(path, "", merged)?;
-        if config.name.is_empty() || config.name.contains(['/', '\\']) || config.name.starts_with('.') {
-            return Err(config_error(path, "name", "must be a plain folder name"));
-        }
+        check_name(path, &config.name)?;
         if config.tasks.is_empty() {
             return Err(config_error(path, "tasks", "empty list: name at least one task"));
         }
@@ -175,19 +173,32 @@ impl LoadedExperiment {
         if !matches!(config.toy, Value::Mapping(_)) {
             return Err(config_error(path, "toy", "expected a mapping of ToyConfig fields"));
         }
-        for (key, values) in &config.sweep {
-            if values.is_empty() {
-                return Err(config_error(path, format!("sweep.{key}"), "empty list: give at least one value"));
-            }
-            if key == "task" || key == "seed" {
-                return Err(config_error(path, format!("sweep.{key}"), "use the top-level `tasks` / `seeds` lists"));
-            }
-        }
-        if let Some(axis) = &config.report.ablation {
-            if !config.sweep.contains_key(axis) {
-                return Err(config_error(path, "report.ablation", format!("`{axis}` is not a swept field")));
-            }
-        }
+        check_sweep(path, &config.sweep, "task", "report.ablation", config.report.ablation.as_ref())?;
         Ok(Self { path: path.to_path_buf(), config })
     }
+}
+
+/// An experiment's name must be a plain folder name: it names `runs/<name>` and `results/<name>`.
+pub(crate) fn check_name(path: &Path, name: &str) -> Result<(), ExperimentError> {
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+        return Err(config_error(path, "name", "must be a plain folder name"));
+    }
+    Ok(())
+}
+
+/// Every sweep list has a value, none sweeps what the top-level lists set (`<list>s` and
+/// `seeds`), and the ablation axis (the key `axis_key`) is one of the swept fields.
+pub(crate) fn check_sweep(path: &Path, sweep: &BTreeMap<String, Vec<Value>>, list: &str, axis_key: &str, axis: Option<&String>) -> Result<(), ExperimentError> {
+    for (key, values) in sweep {
+        if values.is_empty() {
+            return Err(config_error(path, format!("sweep.{key}"), "empty list: give at least one value"));
+        }
+        if key == list || key == "seed" {
+            return Err(config_error(path, format!("sweep.{key}"), format!("use the top-level `{list}s` / `seeds` lists")));
+        }
+    }
+    if let Some(axis) = axis.filter(|axis| !sweep.contains_key(*axis)) {
+        return Err(config_error(path, axis_key, format!("`{axis}` is not a swept field")));
+    }
+    Ok(())
 }

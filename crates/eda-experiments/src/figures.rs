@@ -14,7 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::read_points;
-use crate::results_store::{group_by_setting, summary_values};
+use crate::results_store::{group_by_setting, mean_std, summary_values};
 use crate::toy_runner::RunRecord;
 use crate::ExperimentError;
 
@@ -184,9 +184,7 @@ fn ablation_series(records: &[RunRecord], axis: &str, metric: &str) -> BTreeMap<
             let series = by_x
                 .into_values()
                 .map(|(x, values)| {
-                    let n = values.len() as f64;
-                    let mean = values.iter().sum::<f64>() / n;
-                    let std = if values.len() > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
+                    let (mean, std) = mean_std(&values);
                     (x, mean, std)
                 })
                 .collect();

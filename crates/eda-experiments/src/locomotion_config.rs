@@ -27,7 +27,7 @@ use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
-use crate::config::{config_error, merge, read_merged, typed, typed_over_defaults};
+use crate::config::{check_name, check_sweep, config_error, merge, read_merged, typed, typed_over_defaults};
 use crate::sweep::{combinations, run_suffix, set_path};
 use crate::ExperimentError;
 
@@ -81,6 +81,18 @@ impl Method {
             Method::EdaPlackettLuce => Some(LossKind::PlackettLuce),
             Method::EdaIpo => Some(LossKind::Ipo),
             _ => None,
+        }
+    }
+
+    /// The cache stage of the model this method acts with (best-of-n: the behavior BDM).
+    pub fn model_stage(self) -> &'static str {
+        match self {
+            Method::GaussianBc => "gaussian",
+            Method::GmmBc => "gmm",
+            Method::DiffusionBc => "diffusion_bc",
+            Method::IqlAwr => "awr",
+            Method::BestOfN => "behavior",
+            _ => "aligned",
         }
     }
 
@@ -211,9 +223,15 @@ impl LocomotionConfig {
         if !(self.alignment_fraction > 0.0 && self.alignment_fraction <= 1.0) {
             return fail("alignment_fraction", format!("must be in (0, 1], got {}", self.alignment_fraction));
         }
-        for (field, value) in [("dataset_size", self.dataset_size), ("k", self.k.saturating_sub(1)), ("episodes", self.episodes), ("best_of", self.best_of), ("gmm_components", self.gmm_components)] {
+        if self.dataset_size == 0 {
+            return fail("dataset_size", "must be at least 1".into());
+        }
+        if self.k < 2 {
+            return fail("k", "must be at least 2".into());
+        }
+        for (field, value) in [("episodes", self.episodes), ("best_of", self.best_of), ("gmm_components", self.gmm_components)] {
             if value == 0 {
-                return fail(field, if field == "k" { "must be at least 2".into() } else { "must be at least 1".into() });
+                return fail(field, "must be at least 1".into());
             }
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
@@ -223,8 +241,7 @@ impl LocomotionConfig {
             return fail("methods", "empty list: name at least one method".into());
         }
         let within = |section: &str, field: String, why: String| Err((format!("{section}.{field}"), why));
-        let net = NetConfig { state_dim: self.dataset.task.observation_dim(), action_dim: self.dataset.task.action_dim(), ..self.net.clone() };
-        if let Err(eda_models::ModelError::Config { field, why }) = net.validate() {
+        if let Err(eda_models::ModelError::Config { field, why }) = self.task_net().validate() {
             return within("net", field, why);
         }
         if let Err(eda_models::ModelError::Config { field, why }) = self.pretrain.validate() {
@@ -306,9 +323,7 @@ impl LocomotionExperiment {
     /// every run type-checked and validated.
     pub fn load(path: &Path, seeds: Option<&[u64]>) -> Result<(Self, Vec<LocomotionRun>), ExperimentError> {
         let experiment: Self = typed(path, "", read_merged(path, 0)?)?;
-        if experiment.name.is_empty() || experiment.name.contains(['/', '\\']) || experiment.name.starts_with('.') {
-            return Err(config_error(path, "name", "must be a plain folder name"));
-        }
+        check_name(path, &experiment.name)?;
         if experiment.datasets.is_empty() {
             return Err(config_error(path, "datasets", "empty list: name at least one dataset"));
         }
@@ -319,19 +334,7 @@ impl LocomotionExperiment {
         if !matches!(experiment.locomotion, Value::Mapping(_)) {
             return Err(config_error(path, "locomotion", "expected a mapping of LocomotionConfig fields"));
         }
-        for (key, values) in &experiment.sweep {
-            if values.is_empty() {
-                return Err(config_error(path, format!("sweep.{key}"), "empty list: give at least one value"));
-            }
-            if key == "dataset" || key == "seed" {
-                return Err(config_error(path, format!("sweep.{key}"), "use the top-level `datasets` / `seeds` lists"));
-            }
-        }
-        if let Some(axis) = &experiment.ablation {
-            if !experiment.sweep.contains_key(axis) {
-                return Err(config_error(path, "ablation", format!("`{axis}` is not a swept field")));
-            }
-        }
+        check_sweep(path, &experiment.sweep, "dataset", "ablation", experiment.ablation.as_ref())?;
         let base = path.parent().unwrap_or(Path::new("."));
         let mut runs = Vec::new();
         for dataset in &experiment.datasets {

@@ -11,6 +11,7 @@ use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
+use crate::results_store::mean_std;
 use crate::ExperimentError;
 
 /// What `eda run` leaves in `out/locomotion.json` for `eda report`.
@@ -39,17 +40,15 @@ impl LocomotionIndex {
         write_json(&Self::path(out), self)
     }
 
+    /// Reads the index of `out`.
+    pub fn load(out: &Path) -> Result<Self, ExperimentError> {
+        read_json(&Self::path(out))
+    }
+
     /// The records of the indexed runs.
     pub fn records(&self, out: &Path) -> Result<Vec<LocomotionRecord>, ExperimentError> {
         self.runs.iter().map(|id| read_json(&out.join("runs").join(id).join("result.json"))).collect()
     }
-}
-
-fn mean_std(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let std = if values.len() > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
-    (mean, std)
 }
 
 /// The swept values of a record other than `except`, as `k=v` words.
@@ -208,7 +207,13 @@ fn ablation_panels(records: &[LocomotionRecord], axis: &str) -> Vec<Panel> {
             lines: lines
                 .into_iter()
                 .map(|((method, others), by_x)| {
-                    let series: Series = by_x.into_values().map(|(x, v)| (x, mean_std(&v).0, mean_std(&v).1)).collect();
+                    let series: Series = by_x
+                        .into_values()
+                        .map(|(x, v)| {
+                            let (mean, std) = mean_std(&v);
+                            (x, mean, std)
+                        })
+                        .collect();
                     (format!("{method} {others}").trim().to_string(), series)
                 })
                 .collect(),

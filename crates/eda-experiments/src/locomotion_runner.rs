@@ -100,10 +100,9 @@ struct Keys {
 fn snapshot_digest(config: &LocomotionConfig) -> Result<String, ExperimentError> {
     let run = config.snapshot_run();
     let mut bytes = Vec::new();
-    for file in [run.join("run.json"), run.join("snapshots").join("manifest.json")] {
-        if config.dataset.recipe == eda_envs::Recipe::Random {
-            break;
-        }
+    // Random data reads no snapshots.
+    let files = if config.dataset.recipe == eda_envs::Recipe::Random { vec![] } else { vec![run.join("run.json"), run.join("snapshots").join("manifest.json")] };
+    for file in files {
         bytes.extend(std::fs::read(&file).map_err(|e| {
             ExperimentError::Stage { stage: "dataset".into(), why: format!("{}: {e} (the SAC snapshots of {}; see snapshots/README.md)", file.display(), config.dataset.task) }
         })?);
@@ -119,13 +118,14 @@ impl Keys {
         let set = stage_key("alignment_set", &(&behavior, &critic, c.k, c.alignment_fraction, &c.sampler, c.seed));
         let mut models = BTreeMap::new();
         for &method in &c.methods {
+            let stage = method.model_stage();
             let key = match method {
-                Method::GaussianBc => stage_key("gaussian", &(&dataset, &c.hidden, &c.pretrain, c.seed)),
-                Method::GmmBc => stage_key("gmm", &(&dataset, &c.hidden, c.gmm_components, &c.pretrain, c.seed)),
-                Method::DiffusionBc => stage_key("diffusion_bc", &(&dataset, c.task_net(), &c.pretrain, c.seed)),
-                Method::IqlAwr => stage_key("awr", &(&critic, &c.hidden, &c.awr, c.seed)),
+                Method::GaussianBc => stage_key(stage, &(&dataset, &c.hidden, &c.pretrain, c.seed)),
+                Method::GmmBc => stage_key(stage, &(&dataset, &c.hidden, c.gmm_components, &c.pretrain, c.seed)),
+                Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
-                eda => stage_key("aligned", &(&set, &aligned_config(c, eda))),
+                eda => stage_key(stage, &(&set, &aligned_config(c, eda))),
             };
             models.insert(method, key);
         }
@@ -198,6 +198,13 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
     let device = &options.device;
     let train_device = device.clone().autodiff();
     let workers = options.workers;
+    // Each task's action box, read once from its model file.
+    let mut boxes = BTreeMap::new();
+    for (run, _) in &runs {
+        if let std::collections::btree_map::Entry::Vacant(entry) = boxes.entry(run.config.dataset.task) {
+            entry.insert(action_box(run.config.dataset.task)?);
+        }
+    }
 
     // Stage 1: datasets, rolled out from the SAC snapshots.
     parallel(&distinct_by(&runs, |(_, k)| k.dataset.clone()), workers, |(run, keys)| {
@@ -223,14 +230,8 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         let (run, keys) = entry;
         jobs.push(("behavior", keys.behavior.clone(), entry));
         jobs.push(("critic", keys.critic.clone(), entry));
-        for &method in &run.config.methods {
-            let name = match method {
-                Method::GaussianBc => "gaussian",
-                Method::GmmBc => "gmm",
-                Method::DiffusionBc => "diffusion_bc",
-                _ => continue,
-            };
-            jobs.push((name, keys.models[&method].clone(), entry));
+        for &method in run.config.methods.iter().filter(|m| matches!(m, Method::GaussianBc | Method::GmmBc | Method::DiffusionBc)) {
+            jobs.push((method.model_stage(), keys.models[&method].clone(), entry));
         }
     }
     let jobs = distinct_by(&jobs, |(name, key, _)| format!("{name}-{key}"));
@@ -239,7 +240,7 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         let stage = TrainingStage { cache: &cache, log, name, key, run: &run.id };
         let label = format!("{} {name}", c.dataset);
         let seed = stage_seed(c.seed, name);
-        let (low, high) = action_box(c.dataset.task)?;
+        let (low, high) = &boxes[&c.dataset.task];
         let (s, a) = (c.dataset.task.observation_dim(), c.dataset.task.action_dim());
         let steps = if *name == "critic" { c.critic.steps } else { c.pretrain.steps };
         let every = (steps / 100).max(1);
@@ -289,14 +290,15 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
     let jobs = distinct_by(&jobs, |(name, key, _)| format!("{name}-{key}"));
     parallel(&jobs, workers, |(name, key, (run, keys))| {
         let c = &run.config;
-        let (low, high) = action_box(c.dataset.task)?;
-        let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| stage_failed(name, &run.id, e))?;
+        let (low, high) = &boxes[&c.dataset.task];
+        let load_critic = || checkpoint::load::<Iql>(&cache.path("critic", &keys.critic, "ckpt"), device);
         if *name == "awr" {
             let stage = TrainingStage { cache: &cache, log, name: "awr", key, run: &run.id };
             let seed = stage_seed(c.seed, "awr");
             return stage
                 .run_any(format!("{} awr", c.dataset), c.awr.steps, (c.awr.steps / 100).max(1), |checkpoint, on_step| {
                     let set = read_dataset(&cache, keys)?;
+                    let critic = load_critic().map_err(|e| e.to_string())?;
                     let weights = advantage_weights(&critic, &set, &c.awr, device).map_err(|e| e.to_string())?;
                     let config = DeterministicPolicyConfig { state_dim: set.meta().observation_dim, action_dim: set.meta().action_dim, hidden: c.hidden.clone(), action_box: Some((low.clone(), high.clone())) };
                     let policy = DeterministicPolicy::new(config, seed, &train_device).map_err(|e| e.to_string())?;
@@ -315,7 +317,8 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         let s = set.meta().observation_dim;
         let states: Vec<f32> = rows.iter().flat_map(|&i| set.observations()[i * s..(i + 1) * s].iter().copied()).collect();
         let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), device).map_err(|e| fail(&e))?;
-        let solver = sampler(c, &low, &high).map_err(|e| fail(&e))?;
+        let critic = load_critic().map_err(|e| fail(&e))?;
+        let solver = sampler(c, low, high).map_err(|e| fail(&e))?;
         log.line(format!("[{}] alignment set: {} states x K = {} candidates", run.id, rows.len(), c.k));
         let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "alignment_set"));
         let aligned = AlignmentSet::from_critic(&behavior, &solver, &states, c.k, 256, &critic, &mut rng, device).map_err(|e| fail(&e))?;
@@ -354,10 +357,11 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         }
     }
     let jobs = distinct_by(&jobs, |(m, (_, keys))| keys.evals[m].clone());
-    parallel(&jobs, workers, |(method, (run, keys))| evaluate_method(&cache, log, *method, run, keys, device))?;
+    parallel(&jobs, workers, |(method, (run, keys))| evaluate_method(&cache, log, *method, run, keys, &boxes[&run.config.dataset.task], device))?;
 
     // Records.
     let mut records = Vec::new();
+    let mut critic_configs: BTreeMap<String, IqlConfig> = BTreeMap::new();
     for (run, keys) in &runs {
         let c = &run.config;
         let card: eda_envs::DatasetCard = read_json(&cache.path("dataset", &keys.dataset, "card.json"))?;
@@ -370,23 +374,19 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         let mut methods = Vec::new();
         for &method in &c.methods {
             let mut result: MethodResult = read_json(&cache.path("eval", &keys.evals[&method], "json"))?;
-            let own = match method {
-                Method::GaussianBc => Some("gaussian"),
-                Method::GmmBc => Some("gmm"),
-                Method::DiffusionBc => Some("diffusion_bc"),
-                Method::IqlAwr => Some("awr"),
-                Method::BestOfN => None,
-                _ => Some("aligned"),
-            };
-            result.train_seconds = own.map(|stage| seconds(stage, &keys.models[&method])).unwrap_or(0.0);
+            // Best-of-n acts with the shared behavior model: no training of its own.
+            result.train_seconds = if method == Method::BestOfN { 0.0 } else { seconds(method.model_stage(), &keys.models[&method]) };
             result.eval_seconds = seconds("eval", &keys.evals[&method]);
             methods.push(result);
         }
-        let (low, high) = action_box(c.dataset.task)?;
-        let set = read_dataset(&cache, keys).map_err(|e| stage_failed("record", &run.id, e))?;
         let mut config = c.clone();
-        config.sampler.clip = Some((low, high));
-        config.critic = critic_config(c, &set).map_err(|e| stage_failed("record", &run.id, e))?;
+        config.sampler.clip = Some(boxes[&c.dataset.task].clone());
+        // Runs of a sweep share their dataset: read each one once for its reward scale.
+        if !critic_configs.contains_key(&keys.dataset) {
+            let set = read_dataset(&cache, keys).map_err(|e| stage_failed("record", &run.id, e))?;
+            critic_configs.insert(keys.dataset.clone(), critic_config(c, &set).map_err(|e| stage_failed("record", &run.id, e))?);
+        }
+        config.critic = IqlConfig { reward_scale: critic_configs[&keys.dataset].reward_scale, ..c.critic.clone() };
         let record = LocomotionRecord { id: run.id.clone(), config, swept: run.swept.clone(), dataset_rows: card.size, dataset_score: card.score, shared_seconds, methods };
         let dir = options.out.join("runs").join(&run.id);
         std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::io(&dir, e))?;
@@ -434,7 +434,7 @@ impl TrainingStage<'_> {
 }
 
 /// Evaluates one method of one run (cached as `eval-<key>.json`).
-fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &LocomotionRun, keys: &Keys, device: &Device) -> Result<(), ExperimentError> {
+fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &LocomotionRun, keys: &Keys, (low, high): &(Vec<f32>, Vec<f32>), device: &Device) -> Result<(), ExperimentError> {
     let path = cache.path("eval", &keys.evals[&method], "json");
     if path.exists() {
         return Ok(());
@@ -442,9 +442,8 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
     let c = &run.config;
     let task = c.dataset.task;
     let fail = |e: &dyn std::fmt::Display| stage_failed(&format!("eval {method}"), &run.id, e);
-    let (low, high) = action_box(task)?;
-    let solver = sampler(c, &low, &high).map_err(|e| fail(&e))?;
-    let model_path = |stage: &str| cache.path(stage, &keys.models[&method], "ckpt");
+    let solver = sampler(c, low, high).map_err(|e| fail(&e))?;
+    let model_path = cache.path(method.model_stage(), &keys.models[&method], "ckpt");
     let s = task.observation_dim();
     let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
     let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
@@ -460,29 +459,28 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
     };
     let evaluation = match method {
         Method::GaussianBc => {
-            let policy: GaussianPolicy = checkpoint::load(&model_path("gaussian"), device).map_err(|e| fail(&e))?;
+            let policy: GaussianPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| policy.mean(Some(states(obs, rows)), rows, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
         }
         Method::GmmBc => {
-            let policy: Gmm = checkpoint::load(&model_path("gmm"), device).map_err(|e| fail(&e))?;
+            let policy: Gmm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
             evaluate(
                 task,
-                &mut FallibleActor(|obs: &[f32], rows| policy.sample(Some(states(obs, rows)), rows, &mut rng, device).map_err(|e| e.to_string()).and_then(|a| to_vec(clip_to_box(a, &low, &high)))),
+                &mut FallibleActor(|obs: &[f32], rows| policy.sample(Some(states(obs, rows)), rows, &mut rng, device).map_err(|e| e.to_string()).and_then(|a| to_vec(clip_to_box(a, low, high)))),
                 &seeds,
                 &mut on_step,
             )
         }
         Method::DiffusionBc => {
-            let model: EpsNet = checkpoint::load(&model_path("diffusion_bc"), device).map_err(|e| fail(&e))?;
+            let model: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&model, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
         }
         Method::IqlAwr => {
-            let policy: DeterministicPolicy = checkpoint::load(&model_path("awr"), device).map_err(|e| fail(&e))?;
+            let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
         }
         _ => {
-            let stage = if method == Method::BestOfN { "behavior" } else { "aligned" };
-            let model: Bdm = checkpoint::load(&model_path(stage), device).map_err(|e| fail(&e))?;
+            let model: Bdm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
             let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
         }

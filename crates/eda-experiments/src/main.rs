@@ -50,12 +50,12 @@ enum Command {
         #[arg(long)]
         cache: Option<PathBuf>,
     },
-    /// Regenerate the table, summary, metrics and figures of a finished run folder.
     /// Check every cached artifact of an output folder against its checksum manifest.
     Verify {
         /// The cache folder (e.g. runs/toy-quickstart/cache or runs/locomotion-cache).
         cache: PathBuf,
     },
+    /// Regenerate the table, summary, metrics and figures of a finished run folder.
     Report {
         /// The run folder (the `--out` of `eda run`), e.g. runs/toy-quickstart.
         out: PathBuf,
@@ -167,7 +167,6 @@ enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Print a transitions file's metadata and column statistics.
     /// Copy what the dataset recipes need from a SAC run folder (run.json, the manifest, the
     /// snapshots up to medium and the last) into a folder to commit, e.g. snapshots/sac/hopper.
     #[cfg(feature = "mujoco")]
@@ -179,6 +178,7 @@ enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print a transitions file's metadata and column statistics.
     Inspect {
         /// A Parquet transitions file.
         file: PathBuf,
@@ -237,10 +237,7 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
         Command::Report { out } => {
             #[cfg(feature = "mujoco")]
             if eda_experiments::locomotion_report::LocomotionIndex::path(&out).exists() {
-                let index: eda_experiments::locomotion_report::LocomotionIndex = serde_json::from_slice(
-                    &std::fs::read(eda_experiments::locomotion_report::LocomotionIndex::path(&out)).map_err(|e| ExperimentError::io(&out, e))?,
-                )
-                .map_err(|e| ExperimentError::io(&out, e))?;
+                let index = eda_experiments::locomotion_report::LocomotionIndex::load(&out)?;
                 let records = index.records(&out)?;
                 for path in eda_experiments::locomotion_report::write_locomotion_report(&index, &records)? {
                     eprintln!("wrote {}", path.display());
@@ -338,7 +335,6 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
     }
 }
 
-/// `eda data generate`: a recipe's dataset and card, both written atomically.
 /// `eda run` on a locomotion experiment (a file with a `locomotion` section).
 #[cfg(feature = "mujoco")]
 #[allow(clippy::too_many_arguments)]
@@ -380,14 +376,11 @@ fn run_locomotion(
     Ok(())
 }
 
+/// `eda data generate`: a recipe's dataset and card, both written atomically.
 #[cfg(feature = "mujoco")]
 fn generate_dataset(name: &str, run: Option<&std::path::Path>, size: usize, seed: u64, out: &std::path::Path) -> Result<(), ExperimentError> {
     let bad = |why: String| ExperimentError::Config { file: "<name>".into(), key: "name".into(), why };
-    let (task, recipe) = eda_envs::LocomotionTask::ALL
-        .into_iter()
-        .find_map(|t| name.strip_prefix(&format!("{t}-")).map(|r| (t, r)))
-        .ok_or_else(|| bad(format!("`{name}` is not <env>-<recipe> with env hopper, halfcheetah or walker2d")))?;
-    let recipe: eda_envs::Recipe = recipe.parse().map_err(|e: eda_envs::EnvError| bad(e.to_string()))?;
+    let eda_experiments::locomotion_config::DatasetName { task, recipe } = name.parse().map_err(bad)?;
     let run = match (run, recipe) {
         (Some(run), _) => run,
         (None, eda_envs::Recipe::Random) => std::path::Path::new("-"),

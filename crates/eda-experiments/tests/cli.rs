@@ -5,16 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("eda-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn eda(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_eda")).args(args).output().unwrap()
-}
+mod common;
+use common::{eda, scratch};
 
 /// A budget small enough for a test: seconds per run.
 const TINY: &str = r#"

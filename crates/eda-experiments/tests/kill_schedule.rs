@@ -6,7 +6,7 @@
 //! the end every artifact and report file equals the uninterrupted run's byte for byte and
 //! `eda verify` accepts the checksum manifest. `EDA_KILL_SEED` replays another schedule.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -15,12 +15,8 @@ use eda_models::Bdm;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("eda-kills-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::scratch;
 
 const CONFIG: &str = r#"
 name: kills

@@ -6,24 +6,16 @@
 //! is named.
 #![cfg(feature = "mujoco")]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 use burn::tensor::Device;
 use eda_envs::{train_sac, LocomotionTask, SacConfig};
 use eda_experiments::locomotion_config::Method;
 use eda_experiments::locomotion_runner::LocomotionRecord;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("eda-loco-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn eda(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_eda")).args(args).output().unwrap()
-}
+mod common;
+use common::{eda, scratch};
 
 fn check(output: &Output) -> String {
     let stderr = String::from_utf8_lossy(&output.stderr).to_string();
