@@ -232,7 +232,7 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
     let mut written = vec![table, summary];
     if let Some(axis) = &index.ablation {
         let stem = format!("ablation_{}", axis.replace('.', "_"));
-        write_panels(folder, &stem, &format!("{}: score over {axis} (mean ± std over seeds)", index.name), axis, &ablation_panels(records, axis))?;
+        write_panels(folder, &stem, &format!("Normalised score over {axis} (mean ± std over seeds)"), axis, &ablation_panels(records, axis))?;
         written.push(folder.join(format!("{stem}.png")));
     }
     Ok(written)
