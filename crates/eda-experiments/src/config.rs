@@ -112,6 +112,7 @@ pub(crate) fn read_merged(path: &Path, depth: usize) -> Result<Value, Experiment
     let Value::Mapping(map) = &mut value else {
         return Err(config_error(path, "-", "the top level must be a mapping of keys"));
     };
+    anchor_paths(map, path.parent().unwrap_or(Path::new(".")));
     let Some(include) = map.remove("include") else {
         return Ok(value);
     };
@@ -125,6 +126,34 @@ pub(crate) fn read_merged(path: &Path, depth: usize) -> Result<Value, Experiment
     let mut base = read_merged(&base_path, depth + 1)?;
     merge(&mut base, value);
     Ok(base)
+}
+
+/// Keys whose values are paths written relative to the file that holds them (`*` matches any
+/// key). Each file of an include chain anchors its own before the merge, so a path in an
+/// included file keeps pointing where its author meant, whichever file names it on the
+/// command line.
+const PATH_KEYS: &[&[&str]] = &[&["locomotion", "snapshot_root"], &["dataset_overrides", "*", "snapshot_root"]];
+
+/// Rewrites the relative paths at [`PATH_KEYS`] in one file's mapping as `dir/<path>`.
+fn anchor_paths(map: &mut Mapping, dir: &Path) {
+    fn anchor(value: &mut Value, keys: &[&str], dir: &Path) {
+        match (keys.split_first(), value) {
+            (None, Value::String(path)) if Path::new(path.as_str()).is_relative() => *path = dir.join(path.as_str()).display().to_string(),
+            (Some((&"*", rest)), Value::Mapping(map)) => map.values_mut().for_each(|v| anchor(v, rest, dir)),
+            (Some((key, rest)), Value::Mapping(map)) => {
+                if let Some(v) = map.get_mut(*key) {
+                    anchor(v, rest, dir);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut value = Value::Mapping(std::mem::take(map));
+    for keys in PATH_KEYS {
+        anchor(&mut value, keys, dir);
+    }
+    let Value::Mapping(anchored) = value else { unreachable!("a mapping stays a mapping") };
+    *map = anchored;
 }
 
 /// Deep merge: mappings merge key by key, anything else in `over` replaces `base`.
@@ -201,4 +230,37 @@ pub(crate) fn check_sweep(path: &Path, sweep: &BTreeMap<String, Vec<Value>>, lis
         return Err(config_error(path, axis_key, format!("`{axis}` is not a swept field")));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A path in an included file resolves against that file, one in the including file against
+    /// it, and an absolute path stays as written.
+    #[test]
+    fn paths_resolve_against_the_file_that_holds_them() {
+        let root = std::env::temp_dir().join(format!("eda-config-paths-{}", std::process::id()));
+        let deep = root.join("a").join("b");
+        for dir in [root.join("snaps"), root.join("a/here"), deep.join("mine")] {
+            std::fs::create_dir_all(dir).unwrap();
+        }
+        std::fs::write(root.join("a/base.yaml"), "locomotion: {snapshot_root: ../snaps, seed: 1}\ndataset_overrides: {hopper-medium: {snapshot_root: here}, walker2d-medium: {snapshot_root: /abs}}\n").unwrap();
+        std::fs::write(deep.join("top.yaml"), "include: ../base.yaml\nlocomotion: {seed: 2}\n").unwrap();
+        std::fs::write(deep.join("own.yaml"), "include: ../base.yaml\nlocomotion: {snapshot_root: mine}\n").unwrap();
+        // The folder a merged path names (the paths are not normalised, only anchored).
+        let folder = |value: &Value, keys: &[&str]| {
+            let path = keys.iter().fold(value.clone(), |v, k| v[*k].clone());
+            std::fs::canonicalize(path.as_str().unwrap()).unwrap()
+        };
+        let top = read_merged(&deep.join("top.yaml"), 0).unwrap();
+        let own = read_merged(&deep.join("own.yaml"), 0).unwrap();
+        let root = std::fs::canonicalize(&root).unwrap();
+        assert_eq!(folder(&top, &["locomotion", "snapshot_root"]), root.join("snaps"));
+        assert_eq!(top["locomotion"]["seed"], Value::Number(2.into()));
+        assert_eq!(folder(&top, &["dataset_overrides", "hopper-medium", "snapshot_root"]), root.join("a/here"));
+        assert_eq!(top["dataset_overrides"]["walker2d-medium"]["snapshot_root"], Value::String("/abs".into()));
+        assert_eq!(folder(&own, &["locomotion", "snapshot_root"]), root.join("a/b/mine"));
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }

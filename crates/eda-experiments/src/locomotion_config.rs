@@ -154,7 +154,8 @@ pub struct LocomotionConfig {
     /// The dataset (set from the experiment's `datasets` list).
     pub dataset: DatasetName,
     /// The folder holding one SAC run folder per environment (`<root>/<env>/snapshots/...`);
-    /// relative paths are relative to the experiment file.
+    /// a relative path in an experiment file is relative to the file that holds it (an
+    /// included file's to the included file), the default to the working directory.
     pub snapshot_root: PathBuf,
     /// Transitions generated (medium-replay: as the recipe gives).
     pub dataset_size: usize,
@@ -335,7 +336,6 @@ impl LocomotionExperiment {
             return Err(config_error(path, "locomotion", "expected a mapping of LocomotionConfig fields"));
         }
         check_sweep(path, &experiment.sweep, "dataset", "ablation", experiment.ablation.as_ref())?;
-        let base = path.parent().unwrap_or(Path::new("."));
         let mut runs = Vec::new();
         for dataset in &experiment.datasets {
             for &seed in seeds {
@@ -357,7 +357,6 @@ impl LocomotionExperiment {
                         let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
                         config_error(path, key, why)
                     })?;
-                    config.snapshot_root = base.join(&config.snapshot_root);
                     let id = format!("{dataset}-seed{seed}{}", run_suffix(&combo));
                     runs.push(LocomotionRun { id, config, swept: combo });
                 }

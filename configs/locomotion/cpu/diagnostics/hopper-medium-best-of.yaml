@@ -5,8 +5,6 @@ include: ../table.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-best-of
 datasets: [hopper-medium]
 locomotion:
-  # Relative to this file (paths resolve against the file named on the command line).
-  snapshot_root: ../../../../snapshots/sac
   methods: [best-of-n, eda-value]
 sweep:
   best_of: [1, 4, 16]
