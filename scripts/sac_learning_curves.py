@@ -7,7 +7,7 @@ out = ["# SAC learning curves", "",
        "step budget of each run are in its run.json, repeated below). Each row: the actor at that",
        "step, evaluated over 10 episodes with deterministic actions (seeds fixed across snapshots).",
        "The runs shared the two cores with each other and with other work (20-85 environment steps",
-       "per second each, about 120 on a free core); an unfinished run resumes from runs/sac/ with the",
+       "per second each; 34 each with two runs alone on the two cores); an unfinished run resumes from runs/sac/ with the",
        "same command.", ""]
 for env in ["hopper", "walker2d", "halfcheetah"]:
     path = os.path.join(ROOT, f"runs/sac/{env}-s0/snapshots/manifest.json")

@@ -1,5 +1,6 @@
 # The reference SAC (configs/sac/reference.yaml) on the CPU budget: 300k environment steps
-# instead of 1M (about 1 h per environment on a free core). A run folder trained with this
+# instead of 1M (measured 2026-12-16: 34 steps/s each with two runs on the two cores, so about
+# 2.5 h per environment). A run folder trained with this
 # file continues to the full budget with `--config configs/sac/reference.yaml`.
 hidden: [256, 256]
 learning_rate: 0.0003

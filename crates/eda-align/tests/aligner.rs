@@ -96,10 +96,19 @@ fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
                 r.aligned_vs_target.target_mean_energy, r.gap_closed()
             );
             assert!(r.gap_closed() >= 0.8, "{task} beta {beta}: gap closed {:.2}", r.gap_closed());
-            // Not asserted: aligned TV to target below the behavior model's. It holds at beta 0.3
-            // and 1 on moons but not everywhere: the aligned policy overshoots the target (gap
-            // closed above 1, sharper than exp(alpha e / beta)), the same at lr 3e-5..3e-4,
-            // 300..1000 steps and 64..256 states per step (eda-align issue notes).
+            if beta == 0.1 {
+                // As written, (M7) at beta < 1 overshoots its target (its t > 0 optimum is not the
+                // diffused target: tests/time_bias.rs), so its TV is not asserted. The same target
+                // written as (alpha / beta, 1) has the diffused target as its optimum at every t,
+                // which shows most at the smallest beta.
+                let rescaled = ToyConfig { align: AlignConfig { alpha: 1.0 / beta, beta: 1.0, ..config.align.clone() }, ..config.clone() };
+                let aligned = align_toy(&rescaled, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
+                let points = sample_toy_model(&rescaled, &aligned.valid(), "aligned", &device).unwrap();
+                let q = ToyResult::measure(&rescaled, &reference, &behavior_points, &points);
+                println!("| {task} | alpha {:.1}, beta 1 | | {:.3} | {:.3} | {:.3} / {:.3} / {:.3} | {:.2} |", 1.0 / beta, q.behavior_vs_target.tv, q.aligned_vs_target.tv, q.behavior_vs_target.mean_energy, q.aligned_vs_target.mean_energy, q.aligned_vs_target.target_mean_energy, q.gap_closed());
+                assert!((q.aligned_vs_target.target_mean_energy - r.aligned_vs_target.target_mean_energy).abs() < 1e-12, "not the same target");
+                assert!(q.aligned_vs_target.tv < r.aligned_vs_target.tv, "{task} beta {beta}: (1/beta, 1) TV {:.3} not below (1, beta)'s {:.3}", q.aligned_vs_target.tv, r.aligned_vs_target.tv);
+            }
         }
     }
     // The metric itself: the behavior data scores exactly its own mean energy.
