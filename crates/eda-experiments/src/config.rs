@@ -148,12 +148,11 @@ fn anchor_paths(map: &mut Mapping, dir: &Path) {
             _ => {}
         }
     }
-    let mut value = Value::Mapping(std::mem::take(map));
-    for keys in PATH_KEYS {
-        anchor(&mut value, keys, dir);
+    for (first, rest) in PATH_KEYS.iter().filter_map(|keys| keys.split_first()) {
+        if let Some(value) = map.get_mut(*first) {
+            anchor(value, rest, dir);
+        }
     }
-    let Value::Mapping(anchored) = value else { unreachable!("a mapping stays a mapping") };
-    *map = anchored;
 }
 
 /// Deep merge: mappings merge key by key, anything else in `over` replaces `base`.
