@@ -352,7 +352,7 @@ impl LocomotionExperiment {
                     }
                     set_path(&mut section, "dataset", Value::String(dataset.to_string())).expect("a mapping");
                     set_path(&mut section, "seed", Value::Number(seed.into())).expect("a mapping");
-                    let mut config: LocomotionConfig = typed_over_defaults(path, "locomotion", section)?;
+                    let config: LocomotionConfig = typed_over_defaults(path, "locomotion", section)?;
                     config.validate().map_err(|(field, why)| {
                         let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
                         config_error(path, key, why)

@@ -323,6 +323,9 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
                 ];
                 println!("\nlocomotion CPU budget (configs/locomotion/cpu/base.yaml), hopper sizes |S| = 11, |A| = 3:\n");
                 print!("{}", eda_models::benchmark::markdown(&rows));
+                // The data collector's update (configs/sac/cpu.yaml; HalfCheetah and Walker2d sizes).
+                println!("\nSAC (configs/sac/cpu.yaml), |S| = 17, |A| = 6:\n");
+                print!("{}", eda_models::benchmark::markdown(&eda_envs::sac_timing::sac_rows(256, &device)));
             }
             let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;
             println!("\n| data path | s | rate |\n|---|---:|---:|");
