@@ -163,7 +163,7 @@ enum DataCommand {
         /// Seed of the rollouts.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// The Parquet file to write; the card goes beside it as <out>.card.json.
+        /// The Parquet file to write; the card goes beside it, its extension replaced by .card.json (hopper-medium.parquet -> hopper-medium.card.json).
         #[arg(long)]
         out: PathBuf,
     },
