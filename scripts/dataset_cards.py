@@ -7,11 +7,12 @@
 import argparse, json, os, subprocess
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+ENVS = ["hopper", "halfcheetah", "walker2d"]
 RECIPES = ["random", "medium", "medium-replay", "expert", "medium-expert"]
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--size", type=int, default=100_000)
-parser.add_argument("envs", nargs="*", default=["hopper", "halfcheetah", "walker2d"])
+parser.add_argument("envs", nargs="*", default=ENVS)
 args = parser.parse_args()
 
 eda = os.path.join(os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target")), "release", "eda")
@@ -31,7 +32,7 @@ for env in args.envs:
         json.dump(card, open(os.path.join(results, f"{name}.card.json"), "w"), indent=2)
 
 rows = []
-for env in ["hopper", "halfcheetah", "walker2d"]:
+for env in ENVS:
     for recipe in RECIPES:
         path = os.path.join(results, f"{env}-{recipe}.card.json")
         if os.path.exists(path):
