@@ -6,6 +6,8 @@
 #   python3 scripts/dataset_cards.py [--size 100000] [env ...]
 import argparse, json, os, subprocess
 
+from atomic_file import write_atomic
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 ENVS = ["hopper", "halfcheetah", "walker2d"]
 RECIPES = ["random", "medium", "medium-replay", "expert", "medium-expert"]
@@ -29,7 +31,7 @@ for env in args.envs:
         os.makedirs(os.path.dirname(out), exist_ok=True)
         subprocess.run([eda, "data", "generate", name, "--run", run, "--size", str(args.size), "--out", out], check=True)
         card = json.load(open(out[: -len(".parquet")] + ".card.json"))
-        json.dump(card, open(os.path.join(results, f"{name}.card.json"), "w"), indent=2)
+        write_atomic(os.path.join(results, f"{name}.card.json"), json.dumps(card, indent=2))
 
 rows = []
 for env in ENVS:
@@ -48,4 +50,4 @@ text = ["# Dataset cards", "",
         "from the smallest to the largest episode return; snapshots are the policy steps rolled out.", "",
         "| dataset | transitions | episodes | return mean ± std | min / max | score | return histogram | snapshots |",
         "|---|---:|---:|---:|---:|---:|---|---|"] + rows
-open(os.path.join(results, "README.md"), "w").write("\n".join(text) + "\n")
+write_atomic(os.path.join(results, "README.md"), "\n".join(text) + "\n")

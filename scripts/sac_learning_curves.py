@@ -3,6 +3,8 @@
 # (which keeps the whole manifest of the run it was copied from).
 import glob, json, os, re
 
+from atomic_file import write_atomic
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 out = ["# SAC learning curves", "",
        "From `eda sac --env <env> --config configs/sac/cpu.yaml --seed <seed> --out runs/sac/<env>-s<seed>`",
@@ -12,6 +14,7 @@ out = ["# SAC learning curves", "",
        "environment steps per second each; 34 each with two runs alone on the two cores); an",
        "unfinished run resumes from runs/sac/ with the same command. `walker2d-s0-140k.md` keeps an",
        "earlier Walker2d run (seed 0) that stalled below score 14 through 140k steps.", ""]
+
 
 
 def runs_of(env):
@@ -37,4 +40,4 @@ for env in ["hopper", "walker2d", "halfcheetah"]:
         best = max(m, key=lambda s: s['score'])
         last = m[-1]
         out += ["", f"Best: step {best['step']}, score {best['score']:.1f}. Last (the expert of the recipes once finished): step {last['step']}, score {last['score']:.1f}.", ""]
-open(os.path.join(ROOT, "results/sac/README.md"), "w").write("\n".join(out) + "\n")
+write_atomic(os.path.join(ROOT, "results/sac/README.md"), "\n".join(out) + "\n")
