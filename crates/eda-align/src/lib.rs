@@ -8,6 +8,7 @@ mod alignment_set_file;
 mod best_of_n;
 pub mod benchmark;
 mod error;
+mod label_statistics;
 pub mod toy_pipeline;
 
 pub use aligner::{align, AlignConfig, Aligner, CandidateBatch};
@@ -15,3 +16,4 @@ pub use alignment_loss::{dpo_loss, implicit_logits, ipo_loss, plackett_luce_loss
 pub use alignment_set::AlignmentSet;
 pub use best_of_n::{sample_best_of_n, select_best};
 pub use error::AlignError;
+pub use label_statistics::LabelStatistics;

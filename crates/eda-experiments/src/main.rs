@@ -178,10 +178,14 @@ enum DataCommand {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Print a transitions file's metadata and column statistics.
+    /// Print a transitions file's metadata and column statistics, or an alignment set's label
+    /// statistics (Q among each state's K candidates, and how peaked softmax(alpha Q) is).
     Inspect {
-        /// A Parquet transitions file.
+        /// A Parquet transitions file or alignment set (runs/locomotion-cache/alignment_set-*).
         file: PathBuf,
+        /// alpha of (M7)'s labels softmax(alpha Q), for an alignment set.
+        #[arg(long, default_value_t = 3.0)]
+        alpha: f64,
     },
 }
 
@@ -280,9 +284,18 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             eprintln!("data: published {} snapshots of {} into {}", published.len(), run.display(), out.display());
             Ok(())
         }
-        Command::Data { command: DataCommand::Inspect { file } } => {
-            let set = eda_data::Transitions::read_parquet(&file).map_err(|e| ExperimentError::Stage { stage: "inspect".into(), why: e.to_string() })?;
-            print!("{}", inspect(&set));
+        Command::Data { command: DataCommand::Inspect { file, alpha } } => {
+            let transitions = eda_data::Transitions::read_parquet(&file);
+            match transitions {
+                Ok(set) => print!("{}", inspect(&set)),
+                Err(transitions_error) => match eda_align::AlignmentSet::read_parquet(&file) {
+                    Ok(set) => print!("{}", inspect_alignment_set(&set, alpha)),
+                    Err(alignment_error) => {
+                        let why = format!("neither a transitions file ({transitions_error}) nor an alignment set ({alignment_error})");
+                        return Err(ExperimentError::Stage { stage: "inspect".into(), why });
+                    }
+                },
+            }
             Ok(())
         }
         Command::Critic { data, config, seed, out, device } => {
@@ -442,6 +455,28 @@ fn inspect(set: &eda_data::Transitions) -> String {
         }
     }
     out
+}
+
+/// Dimensions and label statistics of an alignment set.
+fn inspect_alignment_set(set: &eda_align::AlignmentSet, alpha: f64) -> String {
+    let s = set.label_statistics(alpha);
+    format!(
+        "alignment set: {} states x K = {} candidates, |S| = {}, |A| = {}\n\
+         labels: mean {:.4}, min {:.4}, max {:.4}\n\
+         within a state: std {:.4} (mean over states), max - min {:.4} (median)\n\
+         softmax({alpha} Q): top weight {:.4} on average (1/K = {:.4} for equal labels, 1 for one-hot)\n",
+        set.len(),
+        set.k,
+        set.state_dim,
+        set.action_dim,
+        s.mean,
+        s.min,
+        s.max,
+        s.within_state_std,
+        s.median_spread,
+        s.mean_top_weight,
+        1.0 / set.k as f64,
+    )
 }
 
 fn main() -> ExitCode {
