@@ -62,13 +62,26 @@ fn setting(record: &LocomotionRecord, except: Option<&str>) -> String {
         .join(" ")
 }
 
-/// Seed-level mean scores per (dataset and setting, method).
-fn seed_scores(records: &[LocomotionRecord]) -> BTreeMap<String, BTreeMap<Method, Vec<f64>>> {
-    let mut rows: BTreeMap<String, BTreeMap<Method, Vec<f64>>> = BTreeMap::new();
+/// The table row of a record: its dataset and swept values.
+fn row_name(record: &LocomotionRecord) -> String {
+    format!("{} {}", record.config.dataset, setting(record, None)).trim().to_string()
+}
+
+/// Seed-level mean scores per (dataset and setting, method), the rows in the order the runs
+/// come in (the config's order of datasets and swept values, so `k: [2, 4, 16]` stays 2, 4, 16).
+fn seed_scores(records: &[LocomotionRecord]) -> Vec<(String, BTreeMap<Method, Vec<f64>>)> {
+    let mut rows: Vec<(String, BTreeMap<Method, Vec<f64>>)> = Vec::new();
     for record in records {
-        let row = format!("{} {}", record.config.dataset, setting(record, None)).trim().to_string();
+        let name = row_name(record);
+        let index = match rows.iter().position(|(row, _)| *row == name) {
+            Some(i) => i,
+            None => {
+                rows.push((name, BTreeMap::new()));
+                rows.len() - 1
+            }
+        };
         for result in &record.methods {
-            rows.entry(row.clone()).or_default().entry(result.method).or_default().push(result.mean_score());
+            rows[index].1.entry(result.method).or_default().push(result.mean_score());
         }
     }
     rows
@@ -101,14 +114,19 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
             c.sampler.steps,
         );
     }
-    let mut swept: BTreeMap<&str, std::collections::BTreeSet<String>> = BTreeMap::new();
+    // Each swept field's values in the order the runs come in.
+    let mut swept: BTreeMap<&str, Vec<String>> = BTreeMap::new();
     for r in records {
         for (k, v) in &r.swept {
-            swept.entry(k).or_default().insert(serde_yaml::to_string(v).unwrap_or_default().trim().to_string());
+            let values = swept.entry(k).or_default();
+            let value = serde_yaml::to_string(v).unwrap_or_default().trim().to_string();
+            if !values.contains(&value) {
+                values.push(value);
+            }
         }
     }
     for (k, values) in &swept {
-        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.iter().cloned().collect::<Vec<_>>().join(", "));
+        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.join(", "));
     }
     out += "| dataset | data |";
     for m in &methods {
@@ -117,7 +135,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     out += "\n|---|---:|";
     out += &"---:|".repeat(methods.len());
     out += "\n";
-    let data_scores: BTreeMap<String, f64> = records.iter().map(|r| (format!("{} {}", r.config.dataset, setting(r, None)).trim().to_string(), r.dataset_score)).collect();
+    let data_scores: BTreeMap<String, f64> = records.iter().map(|r| (row_name(r), r.dataset_score)).collect();
     let rows = seed_scores(records);
     let mut averages: BTreeMap<Method, Vec<f64>> = BTreeMap::new();
     for (row, by_method) in &rows {
@@ -236,4 +254,31 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
         written.push(folder.join(format!("{stem}.png")));
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::locomotion_runner::MethodResult;
+
+    fn record(seed: u64, k: u64, score: f64) -> LocomotionRecord {
+        let config = crate::locomotion_config::LocomotionConfig { seed, k: k as usize, ..Default::default() };
+        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0 };
+        let swept = BTreeMap::from([("k".to_string(), serde_yaml::Value::from(k))]);
+        LocomotionRecord { id: format!("s{seed}-k{k}"), config, swept, dataset_rows: 1, dataset_score: 50.0, shared_seconds: BTreeMap::new(), methods: vec![result] }
+    }
+
+    /// Rows and the swept line follow the runs' order (2, 4, 16), not the strings' ("16" < "2"),
+    /// and each row's mean and std are over its seeds.
+    #[test]
+    fn rows_keep_the_config_order_of_swept_values() {
+        let records: Vec<_> = [0, 1].into_iter().flat_map(|seed| [2, 4, 16].map(|k| record(seed, k, k as f64 + seed as f64))).collect();
+        let table = locomotion_table("t", &records);
+        let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| hopper-medium")).collect();
+        assert_eq!(rows.len(), 3, "{table}");
+        for (row, k) in rows.iter().zip([2, 4, 16]) {
+            assert!(row.starts_with(&format!("| hopper-medium k={k} | 50.0 | {:.1} ± 0.7 |", k as f64 + 0.5)), "{row}");
+        }
+        assert!(table.contains("Swept: k in {2, 4, 16}"), "{table}");
+    }
 }
