@@ -23,9 +23,14 @@ pub struct LabelStatistics {
 }
 
 impl AlignmentSet {
-    /// The statistics of the labels, the softmax taken at `alpha` (M7's label scale).
+    /// The statistics of the labels, the softmax taken at `alpha` (M7's label scale); NaN for
+    /// a set without states.
     pub fn label_statistics(&self, alpha: f64) -> LabelStatistics {
-        let groups: Vec<&[f32]> = self.values.chunks_exact(self.k).collect();
+        let groups: Vec<&[f32]> = self.values.chunks_exact(self.k.max(1)).collect();
+        if groups.is_empty() {
+            let nan = f64::NAN;
+            return LabelStatistics { mean: nan, min: nan, max: nan, within_state_std: nan, median_spread: nan, mean_top_weight: nan };
+        }
         let n = self.values.len() as f64;
         let mean = self.values.iter().map(|&v| v as f64).sum::<f64>() / n;
         let (min, max) = self.values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v as f64), hi.max(v as f64)));
@@ -76,6 +81,7 @@ mod tests {
         assert!((flat.mean_top_weight - 0.25).abs() < 1e-12 && flat.median_spread == 0.0);
         let sharp = set(2, vec![0.0, 50.0 / alpha as f32]).label_statistics(alpha);
         assert!(sharp.mean_top_weight > 1.0 - 1e-12);
+        assert!(set(2, vec![]).label_statistics(alpha).mean_top_weight.is_nan(), "an empty set has no statistics, and no panic");
     }
 
     /// Mean, extremes and the median spread over three states of spreads 1, 2 and 4.
