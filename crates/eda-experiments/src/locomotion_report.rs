@@ -11,7 +11,7 @@ use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
-use crate::results_store::mean_std;
+use crate::results_store::{mean_std, swept_sort_key, value_sort_key};
 use crate::ExperimentError;
 
 /// What `eda run` leaves in `out/locomotion.json` for `eda report`.
@@ -67,21 +67,14 @@ fn row_name(record: &LocomotionRecord) -> String {
     format!("{} {}", record.config.dataset, setting(record, None)).trim().to_string()
 }
 
-/// Seed-level mean scores per (dataset and setting, method), the rows in the order the runs
-/// come in (the config's order of datasets and swept values, so `k: [2, 4, 16]` stays 2, 4, 16).
-fn seed_scores(records: &[LocomotionRecord]) -> Vec<(String, BTreeMap<Method, Vec<f64>>)> {
-    let mut rows: Vec<(String, BTreeMap<Method, Vec<f64>>)> = Vec::new();
+/// Seed-level mean scores per (dataset and setting, method) with each row's name, rows by
+/// dataset, then swept numbers by value as in the toy table (k = 2 before k = 16).
+fn seed_scores(records: &[LocomotionRecord]) -> BTreeMap<(String, String), (String, BTreeMap<Method, Vec<f64>>)> {
+    let mut rows: BTreeMap<(String, String), (String, BTreeMap<Method, Vec<f64>>)> = BTreeMap::new();
     for record in records {
-        let name = row_name(record);
-        let index = match rows.iter().position(|(row, _)| *row == name) {
-            Some(i) => i,
-            None => {
-                rows.push((name, BTreeMap::new()));
-                rows.len() - 1
-            }
-        };
+        let row = rows.entry((record.config.dataset.to_string(), swept_sort_key(&record.swept))).or_insert_with(|| (row_name(record), BTreeMap::new()));
         for result in &record.methods {
-            rows[index].1.entry(result.method).or_default().push(result.mean_score());
+            row.1.entry(result.method).or_default().push(result.mean_score());
         }
     }
     rows
@@ -114,19 +107,15 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
             c.sampler.steps,
         );
     }
-    // Each swept field's values in the order the runs come in.
-    let mut swept: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    // Each swept field's values, numbers by value.
+    let mut swept: BTreeMap<&str, BTreeMap<String, String>> = BTreeMap::new();
     for r in records {
         for (k, v) in &r.swept {
-            let values = swept.entry(k).or_default();
-            let value = serde_yaml::to_string(v).unwrap_or_default().trim().to_string();
-            if !values.contains(&value) {
-                values.push(value);
-            }
+            swept.entry(k).or_default().insert(value_sort_key(v), serde_yaml::to_string(v).unwrap_or_default().trim().to_string());
         }
     }
     for (k, values) in &swept {
-        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.join(", "));
+        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.values().cloned().collect::<Vec<_>>().join(", "));
     }
     out += "| dataset | data |";
     for m in &methods {
@@ -138,7 +127,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     let data_scores: BTreeMap<String, f64> = records.iter().map(|r| (row_name(r), r.dataset_score)).collect();
     let rows = seed_scores(records);
     let mut averages: BTreeMap<Method, Vec<f64>> = BTreeMap::new();
-    for (row, by_method) in &rows {
+    for (row, by_method) in rows.values() {
         out += &format!("| {row} | {:.1} |", data_scores.get(row).copied().unwrap_or(f64::NAN));
         for m in &methods {
             match by_method.get(m) {
@@ -268,11 +257,11 @@ mod tests {
         LocomotionRecord { id: format!("s{seed}-k{k}"), config, swept, dataset_rows: 1, dataset_score: 50.0, shared_seconds: BTreeMap::new(), methods: vec![result] }
     }
 
-    /// Rows and the swept line follow the runs' order (2, 4, 16), not the strings' ("16" < "2"),
-    /// and each row's mean and std are over its seeds.
+    /// Rows and the swept line order numbers by value (2, 4, 16) whatever order the runs come
+    /// in, not by their strings ("16" < "2"), and each row's mean and std are over its seeds.
     #[test]
-    fn rows_keep_the_config_order_of_swept_values() {
-        let records: Vec<_> = [0, 1].into_iter().flat_map(|seed| [2, 4, 16].map(|k| record(seed, k, k as f64 + seed as f64))).collect();
+    fn rows_order_swept_numbers_by_value() {
+        let records: Vec<_> = [0, 1].into_iter().flat_map(|seed| [16, 2, 4].map(|k| record(seed, k, k as f64 + seed as f64))).collect();
         let table = locomotion_table("t", &records);
         let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| hopper-medium")).collect();
         assert_eq!(rows.len(), 3, "{table}");

@@ -125,19 +125,22 @@ pub fn group_by_setting(records: &[RunRecord]) -> BTreeMap<(usize, String), Vec<
     let mut groups: BTreeMap<(usize, String), Vec<&RunRecord>> = BTreeMap::new();
     for record in records {
         let task_order = eda_data::ToyTask::ALL.iter().position(|t| *t == record.config.task).unwrap_or(usize::MAX);
-        // Numbers sort by value (k = 2 before k = 16), everything else by text.
-        let sort_key: String = record
-            .swept
-            .iter()
-            .map(|(k, v)| match v.as_f64() {
-                Some(x) => format!("{k}={:+030.12}", x),
-                None => format!("{k}={}", serde_yaml::to_string(v).unwrap_or_default().trim()),
-            })
-            .collect::<Vec<_>>()
-            .join(",");
-        groups.entry((task_order, sort_key)).or_default().push(record);
+        groups.entry((task_order, swept_sort_key(&record.swept))).or_default().push(record);
     }
     groups
+}
+
+/// A sort key for one swept value: numbers by value (k = 2 before k = 16), anything else by text.
+pub(crate) fn value_sort_key(value: &serde_yaml::Value) -> String {
+    match value.as_f64() {
+        Some(x) => format!("{x:+030.12}"),
+        None => serde_yaml::to_string(value).unwrap_or_default().trim().to_string(),
+    }
+}
+
+/// A sort key for a run's swept values, field by field (see [`value_sort_key`]).
+pub(crate) fn swept_sort_key(swept: &BTreeMap<String, serde_yaml::Value>) -> String {
+    swept.iter().map(|(k, v)| format!("{k}={}", value_sort_key(v))).collect::<Vec<_>>().join(",")
 }
 
 /// The Markdown toy table.
