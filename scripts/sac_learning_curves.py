@@ -16,7 +16,6 @@ out = ["# SAC learning curves", "",
        "earlier Walker2d run (seed 0) that stalled below score 14 through 140k steps.", ""]
 
 
-
 def runs_of(env):
     folders = sorted(glob.glob(os.path.join(ROOT, f"runs/sac/{env}-s*")))
     folders = [f for f in folders if re.fullmatch(rf"{env}-s\d+", os.path.basename(f))]

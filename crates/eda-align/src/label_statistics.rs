@@ -31,15 +31,14 @@ impl AlignmentSet {
             let nan = f64::NAN;
             return LabelStatistics { mean: nan, min: nan, max: nan, within_state_std: nan, median_spread: nan, mean_top_weight: nan };
         }
-        let n = self.values.len() as f64;
-        let mean = self.values.iter().map(|&v| v as f64).sum::<f64>() / n;
-        let (min, max) = self.values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v as f64), hi.max(v as f64)));
         let mut spreads = Vec::with_capacity(groups.len());
-        let (mut std_sum, mut top_sum) = (0.0, 0.0);
+        let (mut sum, mut min, mut max, mut std_sum, mut top_sum) = (0.0, f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
         for group in &groups {
             let q: Vec<f64> = group.iter().map(|&v| v as f64).collect();
             let (lo, hi) = q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-            let m = q.iter().sum::<f64>() / q.len() as f64;
+            let group_sum = q.iter().sum::<f64>();
+            let m = group_sum / q.len() as f64;
+            (sum, min, max) = (sum + group_sum, min.min(lo), max.max(hi));
             std_sum += (q.iter().map(|v| (v - m).powi(2)).sum::<f64>() / q.len() as f64).sqrt();
             // The top weight is 1 / sum_k exp(alpha (Q_k - Q_max)).
             top_sum += 1.0 / q.iter().map(|v| (alpha * (v - hi)).exp()).sum::<f64>();
@@ -49,7 +48,7 @@ impl AlignmentSet {
         let states = groups.len();
         let median_spread = if states % 2 == 1 { spreads[states / 2] } else { (spreads[states / 2 - 1] + spreads[states / 2]) / 2.0 };
         LabelStatistics {
-            mean,
+            mean: sum / self.values.len() as f64,
             min,
             max,
             within_state_std: std_sum / states as f64,

@@ -285,8 +285,7 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
         Command::Data { command: DataCommand::Inspect { file, alpha } } => {
-            let transitions = eda_data::Transitions::read_parquet(&file);
-            match transitions {
+            match eda_data::Transitions::read_parquet(&file) {
                 Ok(set) => print!("{}", inspect(&set)),
                 Err(transitions_error) => match eda_align::AlignmentSet::read_parquet(&file) {
                     Ok(set) => print!("{}", inspect_alignment_set(&set, alpha)),
