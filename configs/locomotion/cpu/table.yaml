@@ -1,8 +1,8 @@
 # The locomotion table (issue 7) at the cpu budget (base.yaml): three environments x
 # medium, medium-replay, medium-expert, every method, EDA's beta per task from METHOD.md,
-# Appendix E (alpha = 3, K = 16, best-of-4 by Q).
+# Appendix E (alpha = 3, K = 16, best-of-4 by Q). Its report is results/locomotion/table.md.
 include: base.yaml
-name: locomotion-cpu-table
+name: locomotion
 datasets: [halfcheetah-medium, halfcheetah-medium-replay, halfcheetah-medium-expert, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 locomotion: {}
 dataset_overrides:

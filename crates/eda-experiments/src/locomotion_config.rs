@@ -352,7 +352,14 @@ impl LocomotionExperiment {
                     }
                     set_path(&mut section, "dataset", Value::String(dataset.to_string())).expect("a mapping");
                     set_path(&mut section, "seed", Value::Number(seed.into())).expect("a mapping");
+                    for dim in ["action_dim", "state_dim"] {
+                        if section.get("net").and_then(|net| net.get(dim)).is_some() {
+                            return Err(config_error(path, format!("locomotion.net.{dim}"), "is set from the dataset's environment; leave it out"));
+                        }
+                    }
                     let config: LocomotionConfig = typed_over_defaults(path, "locomotion", section)?;
+                    // The record shows the sizes the nets are built with.
+                    let config = LocomotionConfig { net: config.task_net(), ..config };
                     config.validate().map_err(|(field, why)| {
                         let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
                         config_error(path, key, why)

@@ -138,6 +138,7 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("[hopper-medium]", "[hopper-good]"), "datasets"),
         (CONFIG.replace("beta: 0.2", "beta: -1"), "locomotion.align.beta"),
         (CONFIG.replace("walker2d-medium: {align", "walker2d-good: {align"), "dataset_overrides"),
+        (CONFIG.replace("net: {action_width", "net: {action_dim: 3, action_width"), "locomotion.net.action_dim"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();
