@@ -12,6 +12,7 @@ use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
 use crate::results_store::{mean_std, swept_sort_key, value_sort_key};
+use crate::sweep::short_key;
 use crate::ExperimentError;
 
 /// What `eda run` leaves in `out/locomotion.json` for `eda report`.
@@ -57,7 +58,7 @@ fn setting(record: &LocomotionRecord, except: Option<&str>) -> String {
         .swept
         .iter()
         .filter(|(k, _)| Some(k.as_str()) != except)
-        .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), serde_yaml::to_string(v).unwrap_or_default().trim()))
+        .map(|(k, v)| format!("{}={}", short_key(k, &record.swept), serde_yaml::to_string(v).unwrap_or_default().trim()))
         .collect::<Vec<_>>()
         .join(" ")
 }

@@ -66,9 +66,24 @@ pub(crate) fn combinations(sweep: &BTreeMap<String, Vec<Value>>) -> Vec<BTreeMap
     combinations
 }
 
-/// `-<field>=<value>` for each swept value (the last part of a dotted field), for run names.
+fn last_part(key: &str) -> &str {
+    key.rsplit('.').next().unwrap_or(key)
+}
+
+/// The name of the swept `key` in run names and labels: its last dotted part, or the whole key
+/// where another swept key ends the same way (`critic.steps` beside `pretrain.steps`).
+pub(crate) fn short_key<'a>(key: &'a str, swept: &BTreeMap<String, Value>) -> &'a str {
+    let shared = swept.keys().filter(|k| last_part(k) == last_part(key)).count() > 1;
+    if shared {
+        key
+    } else {
+        last_part(key)
+    }
+}
+
+/// `-<field>=<value>` for each swept value ([`short_key`] names the field), for run names.
 pub(crate) fn run_suffix(combo: &BTreeMap<String, Value>) -> String {
-    combo.iter().map(|(key, value)| format!("-{}={}", key.rsplit('.').next().unwrap_or(key), short(value))).collect()
+    combo.iter().map(|(key, value)| format!("-{}={}", short_key(key, combo), short(value))).collect()
 }
 
 /// Expands the experiment into its runs; `seeds` replaces the file's seed list when given.
@@ -155,5 +170,12 @@ mod tests {
         assert_eq!(run.pretrain, eda_models::PretrainConfig { steps: 10, ..defaults.pretrain.clone() });
         assert_eq!(run.net, defaults.net);
         assert_ne!(run.align.steps, eda_align::AlignConfig::default().steps, "not AlignConfig's own default");
+    }
+
+    #[test]
+    fn run_names_spell_out_swept_fields_that_end_alike() {
+        let combo = |keys: &[&str]| keys.iter().map(|k| (k.to_string(), Value::from(1))).collect::<BTreeMap<_, _>>();
+        assert_eq!(run_suffix(&combo(&["align.beta", "k"])), "-beta=1-k=1");
+        assert_eq!(run_suffix(&combo(&["critic.steps", "pretrain.steps", "best_of"])), "-best_of=1-critic.steps=1-pretrain.steps=1");
     }
 }
