@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use eda_envs::Recipe;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, write_atomic, write_json};
@@ -89,11 +90,12 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     if let Some(c) = records.first().map(|r| &r.config) {
         out += &format!(
             "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
-             Budget: {} generated transitions, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
+             Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
              alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n and EDA, \
              sampler order {} with {} steps clipped to the action box.\n\n",
             c.episodes,
             c.dataset_size,
+            if records.iter().any(|r| r.config.dataset.recipe == Recipe::MediumReplay) { " (medium-replay: as many as SAC took to reach the medium snapshot)" } else { "" },
             c.pretrain.steps,
             c.pretrain.batch_size,
             c.critic.steps,
