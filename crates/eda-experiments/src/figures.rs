@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::read_points;
 use crate::results_store::{group_by_setting, mean_std, summary_values};
-use crate::sweep::short_key;
+use crate::sweep::swept_label;
 use crate::toy_runner::RunRecord;
 use crate::ExperimentError;
 
@@ -173,7 +173,7 @@ fn ablation_series(records: &[RunRecord], axis: &str, metric: &str) -> BTreeMap<
             .swept
             .iter()
             .filter(|(k, _)| k.as_str() != axis)
-            .map(|(k, v)| format!("{}={}", short_key(k, &record.swept), serde_yaml::to_string(v).unwrap_or_default().trim()))
+            .map(|(k, v)| swept_label(k, v, &record.swept))
             .collect();
         let label = std::iter::once(record.config.task.name().to_string()).chain(others.iter().cloned()).collect::<Vec<_>>().join(" ");
         let entry = points.entry((order, others.join(","))).or_insert_with(|| (label, BTreeMap::new()));

@@ -13,7 +13,7 @@ use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
 use crate::results_store::{mean_std, swept_sort_key, value_sort_key};
-use crate::sweep::short_key;
+use crate::sweep::swept_label;
 use crate::ExperimentError;
 
 /// What `eda run` leaves in `out/locomotion.json` for `eda report`.
@@ -59,7 +59,7 @@ fn setting(record: &LocomotionRecord, except: Option<&str>) -> String {
         .swept
         .iter()
         .filter(|(k, _)| Some(k.as_str()) != except)
-        .map(|(k, v)| format!("{}={}", short_key(k, &record.swept), serde_yaml::to_string(v).unwrap_or_default().trim()))
+        .map(|(k, v)| swept_label(k, v, &record.swept))
         .collect::<Vec<_>>()
         .join(" ")
 }

@@ -72,13 +72,19 @@ fn last_part(key: &str) -> &str {
 
 /// The name of the swept `key` in run names and labels: its last dotted part, or the whole key
 /// where another swept key ends the same way (`critic.steps` beside `pretrain.steps`).
-pub(crate) fn short_key<'a>(key: &'a str, swept: &BTreeMap<String, Value>) -> &'a str {
+fn short_key<'a>(key: &'a str, swept: &BTreeMap<String, Value>) -> &'a str {
     let shared = swept.keys().filter(|k| last_part(k) == last_part(key)).count() > 1;
     if shared {
         key
     } else {
         last_part(key)
     }
+}
+
+/// `<field>=<value>` for one swept value in table rows and figure labels ([`short_key`] names
+/// the field among the run's `swept` ones).
+pub(crate) fn swept_label(key: &str, value: &Value, swept: &BTreeMap<String, Value>) -> String {
+    format!("{}={}", short_key(key, swept), serde_yaml::to_string(value).unwrap_or_default().trim())
 }
 
 /// `-<field>=<value>` for each swept value ([`short_key`] names the field), for run names.
