@@ -13,7 +13,7 @@ use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
 use crate::results_store::{mean_std, swept_sort_key, value_sort_key};
-use crate::sweep::swept_label;
+use crate::sweep::{swept_label, value_text};
 use crate::ExperimentError;
 
 /// What `eda run` leaves in `out/locomotion.json` for `eda report`.
@@ -114,7 +114,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     let mut swept: BTreeMap<&str, BTreeMap<String, String>> = BTreeMap::new();
     for r in records {
         for (k, v) in &r.swept {
-            swept.entry(k).or_default().insert(value_sort_key(v), serde_yaml::to_string(v).unwrap_or_default().trim().to_string());
+            swept.entry(k).or_default().insert(value_sort_key(v), value_text(v));
         }
     }
     for (k, values) in &swept {

@@ -11,6 +11,7 @@ use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 
 use crate::artifact_cache::write_atomic;
+use crate::sweep::value_text;
 use crate::toy_runner::RunRecord;
 use crate::ExperimentError;
 
@@ -32,7 +33,7 @@ pub fn summary_values(record: &RunRecord) -> Vec<(&'static str, f64)> {
 }
 
 fn swept_label(record: &RunRecord) -> String {
-    record.swept.iter().map(|(k, v)| format!("{k}={}", serde_yaml::to_string(v).unwrap_or_default().trim())).collect::<Vec<_>>().join(", ")
+    record.swept.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect::<Vec<_>>().join(", ")
 }
 
 /// Writes `summary.csv`: one row per run.
@@ -134,7 +135,7 @@ pub fn group_by_setting(records: &[RunRecord]) -> BTreeMap<(usize, String), Vec<
 pub(crate) fn value_sort_key(value: &serde_yaml::Value) -> String {
     match value.as_f64() {
         Some(x) => format!("{x:+030.12}"),
-        None => serde_yaml::to_string(value).unwrap_or_default().trim().to_string(),
+        None => value_text(value),
     }
 }
 

@@ -41,10 +41,16 @@ pub(crate) fn set_path(root: &mut Value, path: &str, value: Value) -> Result<(),
     Ok(())
 }
 
+/// A swept value as YAML writes it, for tables, labels and sort keys.
+pub(crate) fn value_text(value: &Value) -> String {
+    serde_yaml::to_string(value).unwrap_or_default().trim().to_string()
+}
+
+/// A swept value in a run name: strings bare, anything else as [`value_text`].
 fn short(value: &Value) -> String {
     match value {
         Value::String(s) => s.clone(),
-        other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+        other => value_text(other),
     }
 }
 
@@ -84,7 +90,7 @@ fn short_key<'a>(key: &'a str, swept: &BTreeMap<String, Value>) -> &'a str {
 /// `<field>=<value>` for one swept value in table rows and figure labels ([`short_key`] names
 /// the field among the run's `swept` ones).
 pub(crate) fn swept_label(key: &str, value: &Value, swept: &BTreeMap<String, Value>) -> String {
-    format!("{}={}", short_key(key, swept), serde_yaml::to_string(value).unwrap_or_default().trim())
+    format!("{}={}", short_key(key, swept), value_text(value))
 }
 
 /// `-<field>=<value>` for each swept value ([`short_key`] names the field), for run names.
