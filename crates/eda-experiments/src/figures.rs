@@ -211,6 +211,10 @@ fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, ax
         let xs: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().map(|p| p.0)).collect();
         let (lo, hi) = finite_range(&xs);
         let (lo, hi) = if lo > 0.0 { (lo, hi) } else { (1e-3, 1.0) };
+        // Ticks at the swept values themselves: a log axis' own (10, 20, ...) name none of them.
+        let mut ticks: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
+        ticks.sort_by(f64::total_cmp);
+        ticks.dedup();
         let ys: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
         let (ylo, yhi) = finite_range(&ys);
         let (ylo, yhi) = (ylo.min(0.0), yhi.max(0.1) * 1.1);
@@ -218,9 +222,9 @@ fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, ax
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
-            .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), ylo..yhi)
+            .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale().with_key_points(ticks), ylo..yhi)
             .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(axis).y_desc(&panel.y_label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_label_formatter(&|x| format!("{x}")).x_desc(axis).y_desc(&panel.y_label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
         for (i, (name, points)) in panel.lines.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
             chart
