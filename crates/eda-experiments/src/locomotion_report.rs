@@ -137,7 +137,8 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
                 Some(scores) => {
                     let (mean, std) = mean_std(scores);
                     averages.entry(*m).or_default().push(mean);
-                    out += &format!(" {mean:.1} ± {std:.1} |");
+                    // One seed has no spread to show; "± 0.0" would claim one.
+                    if scores.len() > 1 { out += &format!(" {mean:.1} ± {std:.1} |") } else { out += &format!(" {mean:.1} |") }
                 }
                 None => out += " - |",
             }
@@ -272,5 +273,14 @@ mod tests {
             assert!(row.starts_with(&format!("| hopper-medium k={k} | 50.0 | {:.1} ± 0.7 |", k as f64 + 0.5)), "{row}");
         }
         assert!(table.contains("Swept: k in {2, 4, 16}"), "{table}");
+    }
+
+    /// A row with one seed prints its score alone: no "± 0.0" that reads as a zero spread.
+    #[test]
+    fn a_single_seed_row_has_no_spread() {
+        let records = vec![record(0, 2, 3.0), record(0, 4, 5.0), record(1, 4, 6.0)];
+        let table = locomotion_table("t", &records);
+        assert!(table.contains("| hopper-medium k=2 | 50.0 | 3.0 |"), "{table}");
+        assert!(table.contains("| hopper-medium k=4 | 50.0 | 5.5 ± 0.7 |"), "{table}");
     }
 }
