@@ -12,7 +12,7 @@ use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::Method;
 use crate::locomotion_runner::LocomotionRecord;
-use crate::results_store::{mean_std, swept_sort_key, value_sort_key};
+use crate::results_store::{mean_std, mean_std_cell, swept_sort_key, value_sort_key};
 use crate::sweep::{swept_label, value_text};
 use crate::ExperimentError;
 
@@ -135,10 +135,8 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
         for m in &methods {
             match by_method.get(m) {
                 Some(scores) => {
-                    let (mean, std) = mean_std(scores);
-                    averages.entry(*m).or_default().push(mean);
-                    // One seed has no spread to show; "± 0.0" would claim one.
-                    if scores.len() > 1 { out += &format!(" {mean:.1} ± {std:.1} |") } else { out += &format!(" {mean:.1} |") }
+                    averages.entry(*m).or_default().push(mean_std(scores).0);
+                    out += &format!(" {} |", mean_std_cell(scores, 1));
                 }
                 None => out += " - |",
             }

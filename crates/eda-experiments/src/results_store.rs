@@ -115,9 +115,11 @@ pub(crate) fn mean_std(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-fn cell(values: &[f64]) -> String {
+/// "mean ± std" with `decimals` places; one value has no spread to show, so it stands alone
+/// ("± 0.0" would claim one).
+pub(crate) fn mean_std_cell(values: &[f64], decimals: usize) -> String {
     let (mean, std) = mean_std(values);
-    if values.len() > 1 { format!("{mean:.3} ± {std:.3}") } else { format!("{mean:.3}") }
+    if values.len() > 1 { format!("{mean:.decimals$} ± {std:.decimals$}") } else { format!("{mean:.decimals$}") }
 }
 
 /// Groups runs that differ only in their seed: (task order, sort key of the swept values) ->
@@ -167,16 +169,16 @@ pub fn toy_table(title: &str, records: &[RunRecord]) -> String {
             group[0].config.task,
             if setting.is_empty() { "-".to_string() } else { setting },
             group.len(),
-            cell(&column("behavior_tv_data")),
-            cell(&column("behavior_floor")),
-            cell(&column("behavior_tv_target")),
-            cell(&column("aligned_tv_target")),
-            cell(&column("target_floor")),
-            cell(&column("data_energy")),
-            cell(&column("behavior_energy")),
-            cell(&column("aligned_energy")),
-            cell(&column("target_energy")),
-            cell(&column("gap_closed")),
+            mean_std_cell(&column("behavior_tv_data"), 3),
+            mean_std_cell(&column("behavior_floor"), 3),
+            mean_std_cell(&column("behavior_tv_target"), 3),
+            mean_std_cell(&column("aligned_tv_target"), 3),
+            mean_std_cell(&column("target_floor"), 3),
+            mean_std_cell(&column("data_energy"), 3),
+            mean_std_cell(&column("behavior_energy"), 3),
+            mean_std_cell(&column("aligned_energy"), 3),
+            mean_std_cell(&column("target_energy"), 3),
+            mean_std_cell(&column("gap_closed"), 3),
         ));
     }
     out
