@@ -336,15 +336,22 @@ impl LocomotionExperiment {
             return Err(config_error(path, "locomotion", "expected a mapping of LocomotionConfig fields"));
         }
         check_sweep(path, &experiment.sweep, "dataset", "ablation", experiment.ablation.as_ref())?;
+        // Every override is type-checked on its own (used or not), so that an unknown or
+        // mistyped field is named where it was written.
+        for (dataset, over) in &experiment.dataset_overrides {
+            let key = format!("dataset_overrides.{dataset}");
+            if !matches!(over, Value::Mapping(_)) {
+                return Err(config_error(path, key, "expected a mapping of LocomotionConfig fields"));
+            }
+            typed_over_defaults::<LocomotionConfig>(path, &key, over.clone())?;
+        }
         let mut runs = Vec::new();
         for dataset in &experiment.datasets {
+            let over = experiment.dataset_overrides.get(dataset);
             for &seed in seeds {
                 for combo in combinations(&experiment.sweep) {
                     let mut section = experiment.locomotion.clone();
-                    if let Some(over) = experiment.dataset_overrides.get(dataset) {
-                        if !matches!(over, Value::Mapping(_)) {
-                            return Err(config_error(path, format!("dataset_overrides.{dataset}"), "expected a mapping of LocomotionConfig fields"));
-                        }
+                    if let Some(over) = over {
                         merge(&mut section, over.clone());
                     }
                     for (key, value) in &combo {
@@ -354,21 +361,38 @@ impl LocomotionExperiment {
                     set_path(&mut section, "seed", Value::Number(seed.into())).expect("a mapping");
                     for dim in ["action_dim", "state_dim"] {
                         if section.get("net").and_then(|net| net.get(dim)).is_some() {
-                            return Err(config_error(path, format!("locomotion.net.{dim}"), "is set from the dataset's environment; leave it out"));
+                            let key = origin(&format!("net.{dim}"), &combo, dataset, over);
+                            return Err(config_error(path, key, "is set from the dataset's environment; leave it out"));
                         }
                     }
                     let config: LocomotionConfig = typed_over_defaults(path, "locomotion", section)?;
                     // The record shows the sizes the nets are built with.
                     let config = LocomotionConfig { net: config.task_net(), ..config };
-                    config.validate().map_err(|(field, why)| {
-                        let key = combo.keys().find(|k| field == **k || field.starts_with(&format!("{k}."))).map(|k| format!("sweep.{k}")).unwrap_or(format!("locomotion.{field}"));
-                        config_error(path, key, why)
-                    })?;
+                    config.validate().map_err(|(field, why)| config_error(path, origin(&field, &combo, dataset, over), why))?;
                     let id = format!("{dataset}-seed{seed}{}", run_suffix(&combo));
                     runs.push(LocomotionRun { id, config, swept: combo });
                 }
             }
         }
         Ok((experiment, runs))
+    }
+}
+
+/// The key a run's field was written under, for its error message: the sweep when a swept
+/// field is (or lies within) it, else the dataset's override when that sets it, else the
+/// `locomotion` section.
+fn origin(field: &str, combo: &BTreeMap<String, Value>, dataset: &DatasetName, over: Option<&Value>) -> String {
+    let within = |outer: &str, inner: &str| outer == inner || outer.starts_with(&format!("{inner}."));
+    if let Some(key) = combo.keys().find(|k| within(field, k) || within(k, field)) {
+        return format!("sweep.{key}");
+    }
+    let mut node = over;
+    for part in field.split('.') {
+        node = node.and_then(|n| n.get(part));
+    }
+    if node.is_some() {
+        format!("dataset_overrides.{dataset}.{field}")
+    } else {
+        format!("locomotion.{field}")
     }
 }

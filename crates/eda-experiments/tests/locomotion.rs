@@ -136,7 +136,10 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("episodes: 2", "episode: 2"), "locomotion"),
         (CONFIG.replace("k: [2, 4]", "k: [1, 4]"), "sweep.k"),
         (CONFIG.replace("[hopper-medium]", "[hopper-good]"), "datasets"),
-        (CONFIG.replace("beta: 0.2", "beta: -1"), "locomotion.align.beta"),
+        (CONFIG.replace("beta: 0.2", "beta: -1"), "dataset_overrides.hopper-medium.align.beta"),
+        (CONFIG.replace("beta: 0.5", "bta: 0.5"), "dataset_overrides.walker2d-medium.align"),
+        (CONFIG.replace("{align: {beta: 0.2}}", "{net: {state_dim: 11}}"), "dataset_overrides.hopper-medium.net.state_dim"),
+        (CONFIG.replace("pretrain: {steps: 150", "pretrain: {steps: 0"), "locomotion.pretrain.steps"),
         (CONFIG.replace("walker2d-medium: {align", "walker2d-good: {align"), "dataset_overrides"),
         (CONFIG.replace("net: {action_width", "net: {action_dim: 3, action_width"), "locomotion.net.action_dim"),
     ] {
