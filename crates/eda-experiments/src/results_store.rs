@@ -32,7 +32,8 @@ pub fn summary_values(record: &RunRecord) -> Vec<(&'static str, f64)> {
     ]
 }
 
-fn swept_label(record: &RunRecord) -> String {
+/// The toy table's setting column: every swept field by its full name (`align.beta=0.1`).
+fn setting_text(record: &RunRecord) -> String {
     record.swept.iter().map(|(k, v)| format!("{k}={}", value_text(v))).collect::<Vec<_>>().join(", ")
 }
 
@@ -160,7 +161,7 @@ pub fn toy_table(title: &str, records: &[RunRecord]) -> String {
     out.push_str("| task | setting | seeds | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy: data / behavior / aligned / target | gap closed |\n");
     out.push_str("|---|---|---|---|---|---|---|---|\n");
     for group in group_by_setting(records).into_values() {
-        let setting = swept_label(group[0]);
+        let setting = setting_text(group[0]);
         let column = |name: &str| -> Vec<f64> {
             group.iter().map(|r| summary_values(r).into_iter().find(|(n, _)| *n == name).map(|(_, v)| v).unwrap()).collect()
         };
