@@ -108,6 +108,57 @@ impl fmt::Display for Method {
     }
 }
 
+/// A diagnostic move of the BDM's parameters before evaluation, to tell whether sampling
+/// breaks under any small move or only under the alignment's. Written `none`,
+/// `alignment-sizes` or `{random-signs: <size>}`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Perturbation {
+    /// Evaluate the models as trained.
+    #[default]
+    None,
+    /// Every parameter of the BDM that best-of-n and the EDA methods act with moved by this
+    /// much, each in a random direction (Adam's first steps move each parameter by about its
+    /// learning rate).
+    RandomSigns(f64),
+    /// The EDA methods act with the behavior BDM moved by their alignment's per-parameter
+    /// sizes, each in a random direction: the alignment's magnitudes without its direction.
+    AlignmentSizes,
+}
+
+const RANDOM_SIGNS: &str = "random-signs";
+
+impl Serialize for Perturbation {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            Perturbation::None => s.serialize_str("none"),
+            Perturbation::AlignmentSizes => s.serialize_str("alignment-sizes"),
+            Perturbation::RandomSigns(size) => {
+                let mut map = s.serialize_map(Some(1))?;
+                map.serialize_entry(RANDOM_SIGNS, size)?;
+                map.end()
+            }
+        }
+    }
+}
+
+// By hand: serde_yaml wants `!tag` syntax for an enum with data, a map reads better.
+impl<'de> Deserialize<'de> for Perturbation {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let expected = "none, alignment-sizes or {random-signs: <size>}";
+        match Value::deserialize(d)? {
+            Value::String(name) if name == "none" => Ok(Perturbation::None),
+            Value::String(name) if name == "alignment-sizes" => Ok(Perturbation::AlignmentSizes),
+            Value::Mapping(map) if map.len() == 1 => match map.get(RANDOM_SIGNS).map(|v| v.as_f64()) {
+                Some(Some(size)) => Ok(Perturbation::RandomSigns(size)),
+                Some(None) => Err(serde::de::Error::custom("random-signs: expected a number")),
+                None => Err(serde::de::Error::custom(format!("expected {expected}"))),
+            },
+            other => Err(serde::de::Error::custom(format!("expected {expected}, got {}", crate::sweep::value_text(&other)))),
+        }
+    }
+}
+
 /// A generated dataset: `<env>-<recipe>`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct DatasetName {
@@ -187,6 +238,12 @@ pub struct LocomotionConfig {
     pub best_of: usize,
     /// The methods to train and evaluate.
     pub methods: Vec<Method>,
+    /// A diagnostic move of the BDM's parameters before evaluation (default: none).
+    pub perturbation: Perturbation,
+    /// Diagnostic: the alignment set's Q labels shuffled among each state's K candidates
+    /// before alignment, so that the loss keeps its form and its targets' sharpness but
+    /// carries no information from the critic.
+    pub shuffled_labels: bool,
     /// Training seed.
     pub seed: u64,
 }
@@ -212,6 +269,8 @@ impl Default for LocomotionConfig {
             episodes: 10,
             best_of: 4,
             methods: Method::ALL.to_vec(),
+            perturbation: Perturbation::None,
+            shuffled_labels: false,
             seed: 0,
         }
     }
@@ -240,6 +299,19 @@ impl LocomotionConfig {
         }
         if self.methods.is_empty() {
             return fail("methods", "empty list: name at least one method".into());
+        }
+        let unmoved = |m: &&Method| match self.perturbation {
+            Perturbation::None => false,
+            Perturbation::RandomSigns(_) => m.alignment_loss().is_none() && **m != Method::BestOfN,
+            Perturbation::AlignmentSizes => m.alignment_loss().is_none(),
+        };
+        if let Some(m) = self.methods.iter().find(unmoved) {
+            return fail("perturbation", format!("moves the BDM of {}; method {m} acts with another model (narrow `methods`)", if self.perturbation == Perturbation::AlignmentSizes { "the EDA methods" } else { "best-of-n and the EDA methods" }));
+        }
+        if let Perturbation::RandomSigns(size) = self.perturbation {
+            if !(size.is_finite() && size > 0.0) {
+                return fail("perturbation.random-signs", format!("must be a positive number, got {size}"));
+            }
         }
         let within = |section: &str, field: String, why: String| Err((format!("{section}.{field}"), why));
         if let Err(eda_models::ModelError::Config { field, why }) = self.task_net().validate() {
@@ -394,5 +466,26 @@ fn origin(field: &str, combo: &BTreeMap<String, Value>, dataset: &DatasetName, o
         format!("dataset_overrides.{dataset}.{field}")
     } else {
         format!("locomotion.{field}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each perturbation reads back as written, from YAML (configs) and JSON (run records),
+    /// and a wrong one says what is expected.
+    #[test]
+    fn a_perturbation_reads_back_as_written() {
+        for (yaml, expected) in [("none", Perturbation::None), ("alignment-sizes", Perturbation::AlignmentSizes), ("{random-signs: 0.003}", Perturbation::RandomSigns(0.003))] {
+            let read: Perturbation = serde_yaml::from_str(yaml).unwrap();
+            assert_eq!(read, expected, "{yaml}");
+            let json = serde_json::to_string(&read).unwrap();
+            assert_eq!(serde_json::from_str::<Perturbation>(&json).unwrap(), expected, "{json}");
+        }
+        for bad in ["sideways", "{random-signs: big}", "{random-sign: 0.1}", "{random-signs: 0.1, alignment-sizes: 1}"] {
+            let why = serde_yaml::from_str::<Perturbation>(bad).unwrap_err().to_string();
+            assert!(why.contains("random-signs"), "{bad}: {why}");
+        }
     }
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
-use crate::locomotion_config::Method;
+use crate::locomotion_config::{Method, Perturbation};
 use crate::locomotion_runner::LocomotionRecord;
 use crate::results_store::{mean_std, mean_std_cell, swept_sort_key, value_sort_key};
 use crate::sweep::{swept_label, value_text};
@@ -151,6 +151,15 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
         }
         out += "\n";
     }
+    // A perturbation diagnostic shows how far each model was moved.
+    if records.iter().any(|r| r.config.perturbation != Perturbation::None) {
+        out += "\nParameter move from the behavior BDM, RMS (largest), mean over seeds:";
+        for (row, moves) in parameter_moves(records) {
+            out += &format!(" {row}: {};", moves.join(", "));
+        }
+        out.pop();
+        out += ".\n";
+    }
     // Wall times: the shared stages once per dataset and seed, then each method's own model.
     let mut seconds: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for r in records {
@@ -176,14 +185,41 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     out
 }
 
+/// Per table row, each moved method's mean parameter move over seeds as `method rms (max)`.
+fn parameter_moves(records: &[LocomotionRecord]) -> Vec<(String, Vec<String>)> {
+    let mut rows: BTreeMap<(String, String), (String, BTreeMap<Method, Vec<(f64, f64)>>)> = BTreeMap::new();
+    for r in records {
+        let row = rows.entry((r.config.dataset.to_string(), swept_sort_key(&r.swept))).or_insert_with(|| (row_name(r), BTreeMap::new()));
+        for m in &r.methods {
+            if let Some(d) = m.parameter_move {
+                row.1.entry(m.method).or_default().push((d.rms, d.max_abs));
+            }
+        }
+    }
+    rows.into_values()
+        .filter(|(_, by_method)| !by_method.is_empty())
+        .map(|(row, by_method)| {
+            let cells = by_method
+                .into_iter()
+                .map(|(m, moves)| {
+                    let mean = |f: fn(&(f64, f64)) -> f64| moves.iter().map(f).sum::<f64>() / moves.len() as f64;
+                    format!("{m} {:.2e} ({:.2e})", mean(|d| d.0), mean(|d| d.1))
+                })
+                .collect();
+            (row, cells)
+        })
+        .collect()
+}
+
 fn write_summary_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
-    let mut csv = String::from("run,dataset,seed,setting,method,score_mean,score_std,return_mean,episodes,train_seconds,eval_seconds\n");
+    let mut csv = String::from("run,dataset,seed,setting,method,score_mean,score_std,return_mean,episodes,train_seconds,eval_seconds,move_rms,move_max\n");
     for r in records {
         for m in &r.methods {
             let (mean, std) = mean_std(&m.scores);
             let (ret, _) = mean_std(&m.returns);
+            let (move_rms, move_max) = m.parameter_move.map(|d| (format!("{:.3e}", d.rms), format!("{:.3e}", d.max_abs))).unwrap_or_default();
             csv += &format!(
-                "{},{},{},{},{},{mean:.3},{std:.3},{ret:.2},{},{:.1},{:.1}\n",
+                "{},{},{},{},{},{mean:.3},{std:.3},{ret:.2},{},{:.1},{:.1},{move_rms},{move_max}\n",
                 r.id,
                 r.config.dataset,
                 r.config.seed,
@@ -254,7 +290,7 @@ mod tests {
 
     fn record(seed: u64, k: u64, score: f64) -> LocomotionRecord {
         let config = crate::locomotion_config::LocomotionConfig { seed, k: k as usize, ..Default::default() };
-        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0 };
+        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0, parameter_move: None };
         let swept = BTreeMap::from([("k".to_string(), serde_yaml::Value::from(k))]);
         LocomotionRecord { id: format!("s{seed}-k{k}"), config, swept, dataset_rows: 1, dataset_score: 50.0, shared_seconds: BTreeMap::new(), methods: vec![result] }
     }

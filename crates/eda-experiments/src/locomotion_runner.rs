@@ -19,13 +19,14 @@ use eda_critic::{advantage_weights, train_awr, train_iql, Critic, DeterministicP
 use eda_data::{fraction_subset, locomotion_reward_scale, Transitions};
 use eda_envs::{evaluate, BatchPolicy, EnvError, LocomotionEnv, LocomotionTask};
 use eda_models::checkpoint::{self, fnv1a64, Checkpointable};
-use eda_models::{clip_to_box, pretrain, Bdm, BdmConfig, BehaviorData, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, GaussianPolicy, GaussianPolicyConfig, Gmm, GmmConfig, NoisePredictor, VpSchedule};
+use eda_models::{clip_to_box, parameter_move, pretrain, random_sign_move, sign_randomised_move, Bdm, BdmConfig, BehaviorData, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, GaussianPolicy, GaussianPolicyConfig, Gmm, GmmConfig, MoveSize, NoisePredictor, VpSchedule};
+use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, stage_key, write_json, write_seconds, ArtifactCache};
-use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method};
+use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
 use crate::toy_runner::{distinct_by, parallel, stage_failed, Log, TrainingStage};
 use crate::ExperimentError;
 
@@ -42,6 +43,10 @@ pub struct MethodResult {
     pub train_seconds: f64,
     /// Wall time of the evaluation, seconds.
     pub eval_seconds: f64,
+    /// How far the BDM this method acts with lies from the behavior BDM (EDA methods, and
+    /// best-of-n under a perturbation); filled into the record, not the cached evaluation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parameter_move: Option<MoveSize>,
 }
 
 impl MethodResult {
@@ -125,6 +130,8 @@ impl Keys {
                 Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
+                // Critic labels keep the key they had before shuffling existed.
+                eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
                 eda => stage_key(stage, &(&set, &aligned_config(c, eda))),
             };
             models.insert(method, key);
@@ -134,7 +141,13 @@ impl Keys {
             .map(|(&m, model)| {
                 let uses_critic = matches!(m, Method::BestOfN) || m.alignment_loss().is_some();
                 let critic_key = uses_critic.then_some(&critic);
-                (m, stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, if uses_critic { c.best_of } else { 1 }, c.seed)))
+                let best_of = if uses_critic { c.best_of } else { 1 };
+                // Unperturbed evaluations keep the keys they had before perturbations existed.
+                let key = match c.perturbation {
+                    Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
+                    moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
+                };
+                (m, key)
             })
             .collect();
         Ok(Self { dataset, behavior, critic, set, models, evals })
@@ -343,7 +356,11 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         stage
             .run_any(format!("{} {method}", c.dataset), config.steps, (config.steps / 100).max(1), |checkpoint, on_step| {
                 let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| e.to_string())?;
-                let set = AlignmentSet::read_parquet(&cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+                let mut set = AlignmentSet::read_parquet(&cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+                if c.shuffled_labels {
+                    let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "shuffled_labels"));
+                    set.values.chunks_mut(set.k).for_each(|labels| labels.shuffle(&mut rng));
+                }
                 align(behavior, &set, &config, stage_seed(c.seed, &format!("align-{method}")), &train_device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string())
             })
             .map(|_| ())
@@ -377,6 +394,11 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
             // Best-of-n acts with the shared behavior model: no training of its own.
             result.train_seconds = if method == Method::BestOfN { 0.0 } else { seconds(method.model_stage(), &keys.models[&method]) };
             result.eval_seconds = seconds("eval", &keys.evals[&method]);
+            if method.alignment_loss().is_some() || (method == Method::BestOfN && c.perturbation != Perturbation::None) {
+                let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), device).map_err(|e| stage_failed("record", &run.id, e))?;
+                let acted = acted_bdm(&cache, method, c, keys, device).map_err(|e| stage_failed("record", &run.id, e))?;
+                result.parameter_move = Some(parameter_move(&behavior, &acted).map_err(|e| stage_failed("record", &run.id, e))?);
+            }
             methods.push(result);
         }
         let mut config = c.clone();
@@ -480,7 +502,7 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
         }
         _ => {
-            let model: Bdm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+            let model = acted_bdm(cache, method, c, keys, device).map_err(|e| fail(&e))?;
             let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
         }
@@ -493,6 +515,7 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
         returns: evaluation.episodes.iter().map(|e| e.episode_return).collect(),
         train_seconds: 0.0,
         eval_seconds: 0.0,
+        parameter_move: None,
     };
     // Times beside the artifact (filled into the record), so that the artifact is deterministic.
     write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;
@@ -500,6 +523,19 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
     let (mean, std) = evaluation.scores();
     log.line(format!("[{}] {method}: score {mean:.1} +- {std:.1} over {} episodes in {:.1?}", run.id, c.episodes, start.elapsed()));
     Ok(())
+}
+
+/// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
+/// config's perturbation says.
+fn acted_bdm(cache: &ArtifactCache, method: Method, c: &LocomotionConfig, keys: &Keys, device: &Device) -> Result<Bdm, String> {
+    let load = |stage: &str, key: &str| checkpoint::load::<Bdm>(&cache.path(stage, key, "ckpt"), device).map_err(|e| e.to_string());
+    let model = load(method.model_stage(), &keys.models[&method])?;
+    let seed = stage_seed(c.seed, "perturbation");
+    match c.perturbation {
+        Perturbation::None => Ok(model),
+        Perturbation::RandomSigns(size) => Ok(random_sign_move(model, size, seed)),
+        Perturbation::AlignmentSizes => sign_randomised_move(load("behavior", &keys.behavior)?, &model, seed).map_err(|e| e.to_string()),
+    }
 }
 
 /// Best-of-N by the critic's Q from a diffusion policy.

@@ -1,18 +1,9 @@
 //! Target networks: `target <- (1 - rate) target + rate online`, parameter by parameter.
 
-use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::module::{Module, ModuleMapper, Param};
 use burn::tensor::Tensor;
 
-/// Collects a module's float parameters, flattened, in traversal order.
-struct Flatten(Vec<Tensor<1>>);
-
-impl ModuleVisitor for Flatten {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        let value = param.val().detach();
-        let len = value.shape().num_elements();
-        self.0.push(value.reshape([len]));
-    }
-}
+use crate::parameter_move::flat_parameters;
 
 /// Replaces each parameter by its moving average with the online one (same traversal order).
 struct Average {
@@ -35,7 +26,5 @@ impl ModuleMapper for Average {
 /// One soft update of `target` toward `online`, which must have the same structure (the
 /// target keeps its own parameter ids, so an optimiser never confuses the two).
 pub fn soft_update<M: Module>(target: M, online: &M, rate: f64) -> M {
-    let mut flatten = Flatten(Vec::new());
-    online.visit(&mut flatten);
-    target.map(&mut Average { online: flatten.0.into_iter(), rate })
+    target.map(&mut Average { online: flat_parameters(online).into_iter(), rate })
 }
