@@ -125,6 +125,19 @@ pub enum Perturbation {
     AlignmentSizes,
 }
 
+/// What the EDA methods' fine-tuning of the behavior BDM is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Finetune {
+    /// The method's alignment loss on the alignment set.
+    #[default]
+    Alignment,
+    /// A control: the BDM's own denoising loss (M4) on the dataset, for the alignment's steps
+    /// at its learning rate (a fresh Adam, constant rate, the pretraining's batch size): a
+    /// gradient move of the alignment's size that should keep the behavior.
+    BehaviorCloning,
+}
+
 const RANDOM_SIGNS: &str = "random-signs";
 
 impl Serialize for Perturbation {
@@ -244,6 +257,8 @@ pub struct LocomotionConfig {
     /// before alignment, so that the loss keeps its form and its targets' sharpness but
     /// carries no information from the critic.
     pub shuffled_labels: bool,
+    /// Diagnostic: what the EDA methods' fine-tuning is (default: their alignment).
+    pub finetune: Finetune,
     /// Training seed.
     pub seed: u64,
 }
@@ -271,6 +286,7 @@ impl Default for LocomotionConfig {
             methods: Method::ALL.to_vec(),
             perturbation: Perturbation::None,
             shuffled_labels: false,
+            finetune: Finetune::Alignment,
             seed: 0,
         }
     }
@@ -307,6 +323,9 @@ impl LocomotionConfig {
         };
         if let Some(m) = self.methods.iter().find(unmoved) {
             return fail("perturbation", format!("moves the BDM of {}; method {m} acts with another model (narrow `methods`)", if self.perturbation == Perturbation::AlignmentSizes { "the EDA methods" } else { "best-of-n and the EDA methods" }));
+        }
+        if self.finetune == Finetune::BehaviorCloning && self.methods.iter().filter(|m| m.alignment_loss().is_some()).count() > 1 {
+            return fail("finetune", "behavior-cloning gives every EDA method the same model; name one of them in `methods`".into());
         }
         if let Perturbation::RandomSigns(size) = self.perturbation {
             if !(size.is_finite() && size > 0.0) {

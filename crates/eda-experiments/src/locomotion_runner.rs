@@ -19,14 +19,14 @@ use eda_critic::{advantage_weights, train_awr, train_iql, Critic, DeterministicP
 use eda_data::{fraction_subset, locomotion_reward_scale, Transitions};
 use eda_envs::{evaluate, BatchPolicy, EnvError, LocomotionEnv, LocomotionTask};
 use eda_models::checkpoint::{self, fnv1a64, Checkpointable};
-use eda_models::{clip_to_box, parameter_move, pretrain, random_sign_move, sign_randomised_move, Bdm, BdmConfig, BehaviorData, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, GaussianPolicy, GaussianPolicyConfig, Gmm, GmmConfig, MoveSize, NoisePredictor, VpSchedule};
+use eda_models::{clip_to_box, parameter_move, pretrain, random_sign_move, sign_randomised_move, Bdm, BdmConfig, BehaviorData, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, GaussianPolicy, GaussianPolicyConfig, Gmm, GmmConfig, LearningRateDecay, MoveSize, NoisePredictor, PretrainConfig, VpSchedule};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, stage_key, write_json, write_seconds, ArtifactCache};
-use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
+use crate::locomotion_config::{Finetune, LocomotionConfig, LocomotionRun, Method, Perturbation};
 use crate::toy_runner::{distinct_by, parallel, stage_failed, Log, TrainingStage};
 use crate::ExperimentError;
 
@@ -130,6 +130,7 @@ impl Keys {
                 Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
+                _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
                 // Critic labels keep the key they had before shuffling existed.
                 eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
                 eda => stage_key(stage, &(&set, &aligned_config(c, eda))),
@@ -157,6 +158,11 @@ impl Keys {
 /// The alignment config of an EDA method (its loss set).
 fn aligned_config(c: &LocomotionConfig, method: Method) -> AlignConfig {
     AlignConfig { loss: method.alignment_loss().expect("an EDA method"), ..c.align.clone() }
+}
+
+/// The pretraining continued for the alignment's steps at its rate (`finetune: behavior-cloning`).
+fn behavior_cloning_config(c: &LocomotionConfig) -> PretrainConfig {
+    PretrainConfig { steps: c.align.steps, batch_size: c.pretrain.batch_size, learning_rate: c.align.learning_rate, decay: LearningRateDecay::Constant }
 }
 
 /// Independent seeds per stage (FNV-1a of the stage name, the seed folded in).
@@ -356,6 +362,11 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         stage
             .run_any(format!("{} {method}", c.dataset), config.steps, (config.steps / 100).max(1), |checkpoint, on_step| {
                 let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), &train_device).map_err(|e| e.to_string())?;
+                if c.finetune == Finetune::BehaviorCloning {
+                    let set = read_dataset(&cache, keys)?;
+                    let seed = stage_seed(c.seed, "behavior_cloning");
+                    return pretrain(behavior, behavior_data(&set), &behavior_cloning_config(c), seed, &train_device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string());
+                }
                 let mut set = AlignmentSet::read_parquet(&cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
                 if c.shuffled_labels {
                     let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "shuffled_labels"));

@@ -127,24 +127,27 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     assert!(out.join("report").join("ablation_k.png").exists());
     println!("{table}");
 
-    // The diagnostics in the same cache: shuffled labels train one new aligned model (shared
-    // by both perturbations), and the alignment's sizes in random directions move the BDM by
-    // exactly as much as the alignment itself, evaluated apart from it.
-    let diagnostic = CONFIG.replace("episodes: 2", "episodes: 2\n  methods: [eda-value]\n  shuffled_labels: true").replace("k: [2, 4]", "k: [2]\n  perturbation: [none, alignment-sizes]");
+    // The diagnostics in the same cache: shuffled labels train one new aligned model and
+    // behavior cloning another (each shared by both perturbations), and the alignment's sizes
+    // in random directions move the BDM by exactly as much as the model itself, evaluated
+    // apart from it.
+    let diagnostic = CONFIG
+        .replace("episodes: 2", "episodes: 2\n  methods: [eda-value]\n  shuffled_labels: true")
+        .replace("k: [2, 4]", "k: [2]\n  perturbation: [none, alignment-sizes]\n  finetune: [alignment, behavior-cloning]");
     std::fs::write(&config, diagnostic).unwrap();
     check(&run(&out));
     let after = cache_files(&out);
-    assert_eq!(count(&after, "aligned", ".ckpt"), count(&names, "aligned", ".ckpt") + 1, "{after:?}");
-    assert_eq!(count(&after, "eval", ".json"), count(&names, "eval", ".json") + 2, "{after:?}");
-    let moves: Vec<eda_models::MoveSize> = ["hopper-medium-seed3-k=2-perturbation=none", "hopper-medium-seed3-k=2-perturbation=alignment-sizes"]
-        .iter()
-        .map(|id| {
-            let record: LocomotionRecord = serde_json::from_slice(&std::fs::read(out.join("runs").join(id).join("result.json")).unwrap()).unwrap();
-            record.methods[0].parameter_move.expect("an EDA method records its move")
-        })
-        .collect();
-    assert!(moves[0].rms > 0.0, "the alignment moved nothing: {moves:?}");
-    assert!((moves[0].rms - moves[1].rms).abs() < 1e-6 * moves[0].rms && (moves[0].max_abs - moves[1].max_abs).abs() < 1e-6 * moves[0].max_abs, "{moves:?}");
+    assert_eq!(count(&after, "aligned", ".ckpt"), count(&names, "aligned", ".ckpt") + 2, "{after:?}");
+    assert_eq!(count(&after, "eval", ".json"), count(&names, "eval", ".json") + 4, "{after:?}");
+    let move_of = |id: &str| {
+        let record: LocomotionRecord = serde_json::from_slice(&std::fs::read(out.join("runs").join(id).join("result.json")).unwrap()).unwrap();
+        record.methods[0].parameter_move.expect("an EDA method records its move")
+    };
+    for finetune in ["alignment", "behavior-cloning"] {
+        let moves = ["none", "alignment-sizes"].map(|p| move_of(&format!("hopper-medium-seed3-finetune={finetune}-k=2-perturbation={p}")));
+        assert!(moves[0].rms > 0.0, "{finetune} moved nothing: {moves:?}");
+        assert!((moves[0].rms - moves[1].rms).abs() < 1e-6 * moves[0].rms && (moves[0].max_abs - moves[1].max_abs).abs() < 1e-6 * moves[0].max_abs, "{moves:?}");
+    }
 }
 
 #[test]
@@ -165,6 +168,7 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         // Every method by default, and the Gaussian policy has no BDM to move.
         (CONFIG.replace("episodes: 2", "episodes: 2\n  perturbation: {random-signs: 0.001}"), "locomotion.perturbation"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  methods: [best-of-n]\n  perturbation: {random-signs: -1}"), "locomotion.perturbation.random-signs"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  finetune: behavior-cloning"), "locomotion.finetune"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();
