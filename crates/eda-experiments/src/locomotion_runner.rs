@@ -6,7 +6,9 @@
 //! As in the toy runner, every artifact lives in the cache under a hash of exactly the fields
 //! it depends on (a K sweep shares the behavior model and the critic), each stage computes its
 //! distinct missing artifacts on `workers` threads, and training stages save their state every
-//! tenth of their steps, so a killed run continues where it stopped.
+//! tenth of their steps, so a killed run continues where it stopped. The diagnostic fields
+//! (`perturbation`, `shuffled_labels`, `finetune`) change only the keys of the artifacts they
+//! touch, and only when set, so the table's cache serves them.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
