@@ -1,4 +1,4 @@
-# Diagnostic for the hopper-medium row, as hopper-medium-replay-'s (same settings, another dataset):
+# Diagnostic for the hopper-medium row: is the behavior BDM's budget (5000 pretraining steps)
 # why best-of-N by Q and EDA fall below the behavior model? With 5000 steps the BDM's plain
 # samples score 21.5 against diffusion BC's 39.3, and best-of-N by Q gets worse as N grows
 # (21.5, 17.2, 10.3 at N = 1, 4, 16), as if Q preferred the candidates that lie off the data.
