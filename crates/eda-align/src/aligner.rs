@@ -38,6 +38,15 @@ pub struct AlignConfig {
     pub batch_states: usize,
     /// Adam steps.
     pub steps: usize,
+    /// Diffusion times are drawn from `U(T_MIN, max_time)`: 1 in METHOD.md; a smaller value
+    /// aligns only near the data (a diagnostic). Left out of the serialised config when 1, so
+    /// that configs and cache keys written before it existed stay as they were.
+    #[serde(skip_serializing_if = "is_full_range")]
+    pub max_time: f64,
+}
+
+fn is_full_range(max_time: &f64) -> bool {
+    *max_time == 1.0
 }
 
 impl Default for AlignConfig {
@@ -51,6 +60,7 @@ impl Default for AlignConfig {
             decay: LearningRateDecay::Constant,
             batch_states: 256,
             steps: 20_000,
+            max_time: 1.0,
         }
     }
 }
@@ -78,6 +88,9 @@ impl AlignConfig {
         if self.steps == 0 {
             return fail("steps", "must be at least 1");
         }
+        if !(self.max_time > T_MIN && self.max_time <= 1.0) {
+            return fail("max_time", "must be in (0.001, 1]");
+        }
         Ok(())
     }
 
@@ -96,8 +109,9 @@ pub struct CandidateBatch {
 }
 
 impl CandidateBatch {
-    /// The candidates of `rows`, one time per state, independent noise per candidate.
-    pub fn draw(set: &AlignmentSet, rows: &[usize], schedule: &eda_models::VpSchedule, rng: &mut impl Rng, device: &Device) -> Self {
+    /// The candidates of `rows`, one time in `(T_MIN, max_time)` per state, independent noise
+    /// per candidate.
+    pub fn draw(set: &AlignmentSet, rows: &[usize], schedule: &eda_models::VpSchedule, max_time: f64, rng: &mut impl Rng, device: &Device) -> Self {
         let (b, k, a) = (rows.len(), set.k, set.action_dim);
         let actions = gather_rows(&set.actions, k * a, rows);
         let actions = Tensor::<2>::from_data(TensorData::new(actions, [b * k, a]), device);
@@ -106,7 +120,7 @@ impl CandidateBatch {
             let repeated: Vec<f32> = rows.iter().flat_map(|&r| std::iter::repeat_n(&set.states[r * s..(r + 1) * s], k).flatten().copied()).collect();
             Tensor::<2>::from_data(TensorData::new(repeated, [b * k, s]), device)
         });
-        let times: Vec<f64> = (0..b).flat_map(|_| std::iter::repeat_n(rng.random_range(T_MIN..1.0), k)).collect();
+        let times: Vec<f64> = (0..b).flat_map(|_| std::iter::repeat_n(rng.random_range(T_MIN..max_time), k)).collect();
         let eps = standard_normal(b * k, a, rng, device);
         let noised = NoisedBatch::with_times(actions, states, &times, eps, schedule);
         let values = Tensor::<2>::from_data(TensorData::new(gather_rows(&set.values, k, rows), [b, k]), device);
@@ -218,7 +232,7 @@ pub fn align(
         sampler.next_batch();
     }
     for step in start..config.steps {
-        let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, &mut rng, device);
+        let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, config.max_time, &mut rng, device);
         let loss = aligner.step(&batch, step)?;
         on_step(step, loss);
         if let Some(c) = checkpoint {

@@ -37,7 +37,7 @@ pub fn alignment_step(net: &NetConfig, states: usize, k: usize, device: &Device)
     let schedule = VpSchedule::default();
     let mut step = 0;
     let millis = time_median(2, 5, || {
-        let batch = CandidateBatch::draw(&set, &rows, &schedule, &mut rng, &ad);
+        let batch = CandidateBatch::draw(&set, &rows, &schedule, 1.0, &mut rng, &ad);
         aligner.step(&batch, step).expect("finite loss");
         step += 1;
     });

@@ -38,17 +38,22 @@ fn at_initialisation_the_value_loss_is_log_k_and_only_the_policy_moves() {
             set.values.iter_mut().for_each(|v| *v = rng.random_range(-5.0..5.0));
         }
         let rows: Vec<usize> = (0..32).collect();
-        let batch = CandidateBatch::draw(&set, &rows, &schedule, &mut rng, &device);
+        let batch = CandidateBatch::draw(&set, &rows, &schedule, 1.0, &mut rng, &device);
         let loss = aligner.loss(&batch).into_scalar::<f64>();
         println!("labels {labels}: loss at initialisation {loss:.7}, log K = {:.7}", (k as f64).ln());
         assert!((loss - (k as f64).ln()).abs() < 1e-6);
     }
     let rows: Vec<usize> = (0..32).collect();
     for step in 0..5 {
-        let batch = CandidateBatch::draw(&set, &rows, &schedule, &mut rng, &device);
+        let batch = CandidateBatch::draw(&set, &rows, &schedule, 1.0, &mut rng, &device);
         aligner.step(&batch, step).unwrap();
     }
     assert_ne!(bytes(aligner.policy()), behavior_bytes, "the policy did not move");
+    // A shorter time range draws every state's time inside it, shared by its K candidates.
+    let batch = CandidateBatch::draw(&set, &rows, &schedule, 0.1, &mut rng, &device);
+    let times = batch.noised.t.into_data().convert::<f32>().try_into_vec::<f32>().unwrap();
+    assert!(times.iter().all(|&t| t > 1e-3 - 1e-7 && t < 0.1), "{times:?}");
+    assert!(times.chunks(k).all(|c| c.iter().all(|&t| t == c[0])), "one time per state");
     assert_eq!(bytes(aligner.behavior()), behavior_bytes, "the frozen behavior model changed");
 }
 
@@ -58,6 +63,7 @@ fn impossible_alignment_settings_name_their_field() {
     let bad = |config: AlignConfig| Aligner::new(tiny_bdm(&device), config).err().unwrap().to_string();
     assert_eq!(bad(AlignConfig { beta: 0.0, ..AlignConfig::default() }), "invalid alignment config: field `beta`: must be a positive number");
     assert_eq!(bad(AlignConfig { steps: 0, ..AlignConfig::default() }), "invalid alignment config: field `steps`: must be at least 1");
+    assert_eq!(bad(AlignConfig { max_time: 1.5, ..AlignConfig::default() }), "invalid alignment config: field `max_time`: must be in (0.001, 1]");
     let config = ToyConfig { data_fraction: 0.0, ..ToyConfig::default() };
     assert_eq!(config.validate().unwrap_err().to_string(), "invalid alignment config: field `data_fraction`: must be in (0, 1], got 0");
     let config = ToyConfig { align: AlignConfig { beta: -1.0, ..ToyConfig::default().align }, ..ToyConfig::default() };
