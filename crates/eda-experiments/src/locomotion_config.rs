@@ -327,10 +327,10 @@ impl LocomotionConfig {
         if self.finetune == Finetune::BehaviorCloning && self.methods.iter().filter(|m| m.alignment_loss().is_some()).count() > 1 {
             return fail("finetune", "behavior-cloning gives every EDA method the same model; name one of them in `methods`".into());
         }
-        if let Perturbation::RandomSigns(size) = self.perturbation {
-            if !(size.is_finite() && size > 0.0) {
-                return fail("perturbation.random-signs", format!("must be a positive number, got {size}"));
-            }
+        if let Perturbation::RandomSigns(size) = self.perturbation
+            && !(size.is_finite() && size > 0.0)
+        {
+            return fail("perturbation.random-signs", format!("must be a positive number, got {size}"));
         }
         let within = |section: &str, field: String, why: String| Err((format!("{section}.{field}"), why));
         if let Err(eda_models::ModelError::Config { field, why }) = self.task_net().validate() {

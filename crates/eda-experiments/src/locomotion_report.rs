@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::{Method, Perturbation};
-use crate::locomotion_runner::LocomotionRecord;
+use crate::locomotion_runner::{LocomotionRecord, MethodResult};
 use crate::results_store::{mean_std, mean_std_cell, swept_sort_key, value_sort_key};
 use crate::sweep::{swept_label, value_text};
 use crate::ExperimentError;
@@ -69,14 +69,21 @@ fn row_name(record: &LocomotionRecord) -> String {
     format!("{} {}", record.config.dataset, setting(record, None)).trim().to_string()
 }
 
-/// Seed-level mean scores per (dataset and setting, method) with each row's name, rows by
-/// dataset, then swept numbers by value as in the toy table (k = 2 before k = 16).
-fn seed_scores(records: &[LocomotionRecord]) -> BTreeMap<(String, String), (String, BTreeMap<Method, Vec<f64>>)> {
-    let mut rows: BTreeMap<(String, String), (String, BTreeMap<Method, Vec<f64>>)> = BTreeMap::new();
+/// Table rows keyed by (dataset, sort key of the swept values): the row's name and, per
+/// method, one value per seed.
+type Rows<T> = BTreeMap<(String, String), (String, BTreeMap<Method, Vec<T>>)>;
+
+/// One value per seed for each (dataset and setting, method) where `value` gives one, with
+/// each row's name; rows by dataset, then swept numbers by value as in the toy table (k = 2
+/// before k = 16).
+fn by_row<T>(records: &[LocomotionRecord], value: impl Fn(&MethodResult) -> Option<T>) -> Rows<T> {
+    let mut rows = Rows::new();
     for record in records {
         let row = rows.entry((record.config.dataset.to_string(), swept_sort_key(&record.swept))).or_insert_with(|| (row_name(record), BTreeMap::new()));
         for result in &record.methods {
-            row.1.entry(result.method).or_default().push(result.mean_score());
+            if let Some(v) = value(result) {
+                row.1.entry(result.method).or_default().push(v);
+            }
         }
     }
     rows
@@ -128,7 +135,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     out += &"---:|".repeat(methods.len());
     out += "\n";
     let data_scores: BTreeMap<String, f64> = records.iter().map(|r| (row_name(r), r.dataset_score)).collect();
-    let rows = seed_scores(records);
+    let rows = by_row(records, |m| Some(m.mean_score()));
     let mut averages: BTreeMap<Method, Vec<f64>> = BTreeMap::new();
     for (row, by_method) in rows.values() {
         out += &format!("| {row} | {:.1} |", data_scores.get(row).copied().unwrap_or(f64::NAN));
@@ -153,12 +160,8 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     }
     // A perturbation diagnostic shows how far each model was moved.
     if records.iter().any(|r| r.config.perturbation != Perturbation::None) {
-        out += "\nParameter move from the behavior BDM, RMS (largest), mean over seeds:";
-        for (row, moves) in parameter_moves(records) {
-            out += &format!(" {row}: {};", moves.join(", "));
-        }
-        out.pop();
-        out += ".\n";
+        let rows: Vec<String> = parameter_moves(records).into_iter().map(|(row, moves)| format!("{row}: {}", moves.join(", "))).collect();
+        out += &format!("\nParameter move from the behavior BDM, RMS (largest), mean over seeds: {}.\n", rows.join("; "));
     }
     // Wall times: the shared stages once per dataset and seed, then each method's own model.
     let mut seconds: BTreeMap<String, Vec<f64>> = BTreeMap::new();
@@ -187,16 +190,8 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
 
 /// Per table row, each moved method's mean parameter move over seeds as `method rms (max)`.
 fn parameter_moves(records: &[LocomotionRecord]) -> Vec<(String, Vec<String>)> {
-    let mut rows: BTreeMap<(String, String), (String, BTreeMap<Method, Vec<(f64, f64)>>)> = BTreeMap::new();
-    for r in records {
-        let row = rows.entry((r.config.dataset.to_string(), swept_sort_key(&r.swept))).or_insert_with(|| (row_name(r), BTreeMap::new()));
-        for m in &r.methods {
-            if let Some(d) = m.parameter_move {
-                row.1.entry(m.method).or_default().push((d.rms, d.max_abs));
-            }
-        }
-    }
-    rows.into_values()
+    by_row(records, |m| m.parameter_move.map(|d| (d.rms, d.max_abs)))
+        .into_values()
         .filter(|(_, by_method)| !by_method.is_empty())
         .map(|(row, by_method)| {
             let cells = by_method
@@ -286,7 +281,6 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::locomotion_runner::MethodResult;
 
     fn record(seed: u64, k: u64, score: f64) -> LocomotionRecord {
         let config = crate::locomotion_config::LocomotionConfig { seed, k: k as usize, ..Default::default() };

@@ -402,15 +402,20 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         shared_seconds.insert("critic".to_string(), seconds("critic", &keys.critic));
         shared_seconds.insert("alignment_set".to_string(), seconds("alignment_set", &keys.set));
         let mut methods = Vec::new();
+        // The behavior BDM, loaded once per run for the parameter moves of its methods.
+        let mut behavior: Option<Bdm> = None;
         for &method in &c.methods {
             let mut result: MethodResult = read_json(&cache.path("eval", &keys.evals[&method], "json"))?;
             // Best-of-n acts with the shared behavior model: no training of its own.
             result.train_seconds = if method == Method::BestOfN { 0.0 } else { seconds(method.model_stage(), &keys.models[&method]) };
             result.eval_seconds = seconds("eval", &keys.evals[&method]);
             if method.alignment_loss().is_some() || (method == Method::BestOfN && c.perturbation != Perturbation::None) {
-                let behavior: Bdm = checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), device).map_err(|e| stage_failed("record", &run.id, e))?;
-                let acted = acted_bdm(&cache, method, c, keys, device).map_err(|e| stage_failed("record", &run.id, e))?;
-                result.parameter_move = Some(parameter_move(&behavior, &acted).map_err(|e| stage_failed("record", &run.id, e))?);
+                if behavior.is_none() {
+                    behavior = Some(checkpoint::load(&cache.path("behavior", &keys.behavior, "ckpt"), device).map_err(|e| stage_failed("record", &run.id, e))?);
+                }
+                let behavior = behavior.as_ref().expect("loaded above");
+                let acted = acted_bdm(&cache, method, c, keys, Some(behavior), device).map_err(|e| stage_failed("record", &run.id, e))?;
+                result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| stage_failed("record", &run.id, e))?);
             }
             methods.push(result);
         }
@@ -515,7 +520,7 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
         }
         _ => {
-            let model = acted_bdm(cache, method, c, keys, device).map_err(|e| fail(&e))?;
+            let model = acted_bdm(cache, method, c, keys, None, device).map_err(|e| fail(&e))?;
             let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
             evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
         }
@@ -539,15 +544,21 @@ fn evaluate_method(cache: &ArtifactCache, log: &Log, method: Method, run: &Locom
 }
 
 /// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
-/// config's perturbation says.
-fn acted_bdm(cache: &ArtifactCache, method: Method, c: &LocomotionConfig, keys: &Keys, device: &Device) -> Result<Bdm, String> {
+/// config's perturbation says (from `behavior` when given, else from the cached one).
+fn acted_bdm(cache: &ArtifactCache, method: Method, c: &LocomotionConfig, keys: &Keys, behavior: Option<&Bdm>, device: &Device) -> Result<Bdm, String> {
     let load = |stage: &str, key: &str| checkpoint::load::<Bdm>(&cache.path(stage, key, "ckpt"), device).map_err(|e| e.to_string());
     let model = load(method.model_stage(), &keys.models[&method])?;
     let seed = stage_seed(c.seed, "perturbation");
     match c.perturbation {
         Perturbation::None => Ok(model),
         Perturbation::RandomSigns(size) => Ok(random_sign_move(model, size, seed)),
-        Perturbation::AlignmentSizes => sign_randomised_move(load("behavior", &keys.behavior)?, &model, seed).map_err(|e| e.to_string()),
+        Perturbation::AlignmentSizes => {
+            let behavior = match behavior {
+                Some(b) => b.clone(),
+                None => load("behavior", &keys.behavior)?,
+            };
+            sign_randomised_move(behavior, &model, seed).map_err(|e| e.to_string())
+        }
     }
 }
 

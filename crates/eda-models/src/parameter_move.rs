@@ -86,7 +86,7 @@ impl ModuleMapper for SignedMove {
 
 /// `module` with every parameter moved by `size`, each in a random direction (seeded).
 pub fn random_sign_move<M: Module>(module: M, size: f64, seed: u64) -> M {
-    let sizes: Vec<Vec<f32>> = host_values(&module).into_iter().map(|v| vec![size as f32; v.len()]).collect();
+    let sizes: Vec<Vec<f32>> = flat_parameters(&module).iter().map(|p| vec![size as f32; p.shape().num_elements()]).collect();
     module.map(&mut SignedMove { sizes: sizes.into_iter(), rng: ChaCha8Rng::seed_from_u64(seed) })
 }
 
