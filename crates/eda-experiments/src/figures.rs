@@ -270,10 +270,10 @@ fn draw_curves<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, records: &[RunR
         firsts.entry(order).or_insert(group[0]);
     }
     for (area, (label, pick)) in halves.iter().zip([
-        ("behavior denoising loss (M4)", (|r: &RunRecord| &r.pretrain_curve) as fn(&RunRecord) -> &crate::toy_runner::Curve),
+        ("behavior denoising loss (M4)", (|r: &RunRecord| &r.pretrain_curve) as fn(&RunRecord) -> &crate::training_stage::Curve),
         ("alignment loss", |r: &RunRecord| &r.align_curve),
     ]) {
-        let curves: Vec<(ToyTask, &crate::toy_runner::Curve)> = firsts.values().map(|r| (r.config.task, pick(r))).collect();
+        let curves: Vec<(ToyTask, &crate::training_stage::Curve)> = firsts.values().map(|r| (r.config.task, pick(r))).collect();
         let max_step = curves.iter().flat_map(|(_, c)| c.steps.last().copied()).max().unwrap_or(1) as f64;
         let values: Vec<f64> = curves.iter().flat_map(|(_, c)| c.values.iter().copied()).collect();
         let (lo, hi) = finite_range(&values);

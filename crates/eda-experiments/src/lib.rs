@@ -13,11 +13,26 @@ pub mod locomotion_config;
 #[cfg(feature = "mujoco")]
 pub mod locomotion_report;
 #[cfg(feature = "mujoco")]
+mod locomotion_evaluation;
+#[cfg(feature = "mujoco")]
+mod locomotion_keys;
+#[cfg(feature = "mujoco")]
+mod locomotion_plan;
+#[cfg(feature = "mujoco")]
+mod locomotion_record;
+#[cfg(feature = "mujoco")]
 pub mod locomotion_runner;
 #[cfg(feature = "mujoco")]
+mod locomotion_training;
+#[cfg(feature = "mujoco")]
 pub mod sac_job;
+pub mod progress_log;
 pub mod sweep;
 pub mod toy_runner;
+pub mod training_stage;
+mod worker_pool;
 
 pub use artifact_cache::{stage_key, ArtifactCache};
 pub use error::ExperimentError;
+pub use progress_log::Log;
+pub use training_stage::Curve;

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::figures::{write_panels, Panel, Series};
-use crate::locomotion_config::{Method, Perturbation};
+use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
 use crate::locomotion_runner::{LocomotionRecord, MethodResult};
 use crate::results_store::{mean_std, mean_std_cell, swept_sort_key, value_sort_key};
 use crate::sweep::{swept_label, value_text};
@@ -89,46 +89,68 @@ fn by_row<T>(records: &[LocomotionRecord], value: impl Fn(&MethodResult) -> Opti
     rows
 }
 
-/// The markdown table.
+/// The markdown table: the budget, the swept values, the scores (with an average row when
+/// there are several rows), the parameter moves of a perturbation, and the wall times.
 pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     let methods: Vec<Method> = Method::ALL.into_iter().filter(|m| records.iter().any(|r| r.methods.iter().any(|x| x.method == *m))).collect();
-    let seeds: std::collections::BTreeSet<u64> = records.iter().map(|r| r.config.seed).collect();
-    let mut out = format!("# {title}\n\n");
+    let mut out = format!("# {title}
+
+");
     if let Some(c) = records.first().map(|r| &r.config) {
-        out += &format!(
-            "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
-             Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
-             alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n and EDA, \
-             sampler order {} with {} steps clipped to the action box.\n\n",
-            c.episodes,
-            c.dataset_size,
-            if records.iter().any(|r| r.config.dataset.recipe == Recipe::MediumReplay) { " (medium-replay: as many as SAC took to reach the medium snapshot)" } else { "" },
-            c.pretrain.steps,
-            c.pretrain.batch_size,
-            c.critic.steps,
-            c.awr.steps,
-            c.align.steps,
-            c.align.batch_states,
-            c.k,
-            c.align.alpha,
-            c.alignment_fraction,
-            c.best_of,
-            c.sampler.order,
-            c.sampler.steps,
-        );
+        out += &budget_line(c, records);
     }
-    // Each swept field's values, numbers by value.
+    out += &swept_lines(records);
+    out += &score_table(records, &methods);
+    // A perturbation diagnostic shows how far each model was moved.
+    if records.iter().any(|r| r.config.perturbation != Perturbation::None) {
+        let rows: Vec<String> = parameter_moves(records).into_iter().map(|(row, moves)| format!("{row}: {}", moves.join(", "))).collect();
+        out += &format!("\nParameter move from the behavior BDM, RMS (largest), mean over seeds: {}.\n", rows.join("; "));
+    }
+    out += &wall_time_line(records);
+    out
+}
+
+/// The budget of the first run, and the seeds and episodes behind each cell.
+fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
+    let seeds: std::collections::BTreeSet<u64> = records.iter().map(|r| r.config.seed).collect();
+    format!(
+        "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
+         Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
+         alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n and EDA, \
+         sampler order {} with {} steps clipped to the action box.\n\n",
+        c.episodes,
+        c.dataset_size,
+        if records.iter().any(|r| r.config.dataset.recipe == Recipe::MediumReplay) { " (medium-replay: as many as SAC took to reach the medium snapshot)" } else { "" },
+        c.pretrain.steps,
+        c.pretrain.batch_size,
+        c.critic.steps,
+        c.awr.steps,
+        c.align.steps,
+        c.align.batch_states,
+        c.k,
+        c.align.alpha,
+        c.alignment_fraction,
+        c.best_of,
+        c.sampler.order,
+        c.sampler.steps,
+    )
+}
+
+/// Each swept field's values, numbers by value.
+fn swept_lines(records: &[LocomotionRecord]) -> String {
     let mut swept: BTreeMap<&str, BTreeMap<String, String>> = BTreeMap::new();
     for r in records {
         for (k, v) in &r.swept {
             swept.entry(k).or_default().insert(value_sort_key(v), value_text(v));
         }
     }
-    for (k, values) in &swept {
-        out += &format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.values().cloned().collect::<Vec<_>>().join(", "));
-    }
-    out += "| dataset | data |";
-    for m in &methods {
+    swept.iter().map(|(k, values)| format!("Swept: {k} in {{{}}} (the budget line shows the first run's value).\n\n", values.values().cloned().collect::<Vec<_>>().join(", "))).collect()
+}
+
+/// One row per dataset (and swept setting), one column per method, and the average row.
+fn score_table(records: &[LocomotionRecord], methods: &[Method]) -> String {
+    let mut out = "| dataset | data |".to_string();
+    for m in methods {
         out += &format!(" {m} |");
     }
     out += "\n|---|---:|";
@@ -139,7 +161,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     let mut averages: BTreeMap<Method, Vec<f64>> = BTreeMap::new();
     for (row, by_method) in rows.values() {
         out += &format!("| {row} | {:.1} |", data_scores.get(row).copied().unwrap_or(f64::NAN));
-        for m in &methods {
+        for m in methods {
             match by_method.get(m) {
                 Some(scores) => {
                     averages.entry(*m).or_default().push(mean_std(scores).0);
@@ -152,18 +174,18 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
     }
     if rows.len() > 1 {
         out += "| **average** | |";
-        for m in &methods {
+        for m in methods {
             let values = averages.get(m).cloned().unwrap_or_default();
             out += &if values.len() == rows.len() { format!(" **{:.1}** |", mean_std(&values).0) } else { " - |".to_string() };
         }
         out += "\n";
     }
-    // A perturbation diagnostic shows how far each model was moved.
-    if records.iter().any(|r| r.config.perturbation != Perturbation::None) {
-        let rows: Vec<String> = parameter_moves(records).into_iter().map(|(row, moves)| format!("{row}: {}", moves.join(", "))).collect();
-        out += &format!("\nParameter move from the behavior BDM, RMS (largest), mean over seeds: {}.\n", rows.join("; "));
-    }
-    // Wall times: the shared stages once per dataset and seed, then each method's own model.
+    out
+}
+
+/// Wall times: the shared stages once per dataset and seed, then each method's own model. A
+/// stage computed once and shared (or found in an older cache) records its time once.
+fn wall_time_line(records: &[LocomotionRecord]) -> String {
     let mut seconds: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for r in records {
         for (stage, s) in &r.shared_seconds {
@@ -174,9 +196,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
             seconds.entry(format!("{} (eval)", m.method)).or_default().push(m.eval_seconds);
         }
     }
-    // A stage computed once and shared (or found in an older cache) records its time once.
-    out += "\nWall time where a stage was computed, seconds (mean over the runs that computed it): ";
-    out += &seconds
+    let computed = seconds
         .iter()
         .filter_map(|(k, v)| {
             let computed: Vec<f64> = v.iter().copied().filter(|s| *s > 0.0).collect();
@@ -184,8 +204,7 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
         })
         .collect::<Vec<_>>()
         .join(", ");
-    out += "\n";
-    out
+    format!("\nWall time where a stage was computed, seconds (mean over the runs that computed it): {computed}\n")
 }
 
 /// Per table row, each moved method's mean parameter move over seeds as `method rms (max)`.

@@ -10,7 +10,8 @@ use clap::{Parser, Subcommand};
 use eda_experiments::config::LoadedExperiment;
 use eda_experiments::report::{write_report, ExperimentIndex};
 use eda_experiments::sweep::expand;
-use eda_experiments::toy_runner::{run_toy_experiment, Log, RunOptions};
+use eda_experiments::toy_runner::{run_toy_experiment, RunOptions};
+use eda_experiments::Log;
 use eda_experiments::ExperimentError;
 
 /// Efficient Diffusion Alignment experiments.
@@ -24,32 +25,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run an experiment or sweep: every stage is cached, a rerun reuses what exists.
-    Run {
-        /// The experiment file (YAML), e.g. configs/toy/quickstart.yaml.
-        config: PathBuf,
-        /// Cache and run records [default: runs/<name>].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Report folder [default: results/<name>].
-        #[arg(long)]
-        results: Option<PathBuf>,
-        /// Replace the file's seeds (repeat for several).
-        #[arg(long = "seed")]
-        seeds: Vec<u64>,
-        /// Compute device: flex (default) or ndarray (with that cargo feature).
-        #[arg(long, default_value = "flex")]
-        device: String,
-        /// Worker threads [default: the number of cores].
-        #[arg(long)]
-        workers: Option<usize>,
-        /// Print the expanded runs and which stages are cached; run nothing.
-        #[arg(long)]
-        dry_run: bool,
-        /// Artifact cache of a locomotion experiment (default: runs/locomotion-cache, shared
-        /// by all of them, so an ablation reuses the behavior model and critic of the table).
-        #[arg(long)]
-        cache: Option<PathBuf>,
-    },
+    Run(RunArgs),
     /// Check every cached artifact of an output folder against its checksum manifest.
     Verify {
         /// The cache folder (e.g. runs/toy-quickstart/cache or runs/locomotion-cache).
@@ -105,6 +81,34 @@ enum Command {
         #[arg(long, default_value = "flex")]
         device: String,
     },
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The experiment file (YAML), e.g. configs/toy/quickstart.yaml.
+    config: PathBuf,
+    /// Cache and run records [default: runs/<name>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Report folder [default: results/<name>].
+    #[arg(long)]
+    results: Option<PathBuf>,
+    /// Replace the file's seeds (repeat for several).
+    #[arg(long = "seed")]
+    seeds: Vec<u64>,
+    /// Compute device: flex (default) or ndarray (with that cargo feature).
+    #[arg(long, default_value = "flex")]
+    device: String,
+    /// Worker threads [default: the number of cores].
+    #[arg(long)]
+    workers: Option<usize>,
+    /// Print the expanded runs and which stages are cached; run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// Artifact cache of a locomotion experiment (default: runs/locomotion-cache, shared
+    /// by all of them, so an ablation reuses the behavior model and critic of the table).
+    #[arg(long)]
+    cache: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -191,71 +195,98 @@ enum DataCommand {
 
 fn run(cli: Cli) -> Result<(), ExperimentError> {
     match cli.command {
-        Command::Run { config, out, results, seeds, device, workers, dry_run, cache } => {
-            let start = Instant::now();
-            #[cfg(feature = "mujoco")]
-            if eda_experiments::locomotion_config::is_locomotion(&config)? {
-                return run_locomotion(&config, out, results, cache, &seeds, &device, workers, dry_run);
-            }
-            let experiment = LoadedExperiment::load(&config)?;
-            let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
-            let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
-                file: config.clone(),
-                key: "--device".into(),
-                why: e.to_string(),
-            })?;
-            let name = &experiment.config.name;
-            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(name));
-            let results = results.unwrap_or_else(|| PathBuf::from("results").join(name));
-            let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-            let log = Log::default();
-            log.line(format!("{}: {} runs, cache {}, report {}", config.display(), runs.len(), out.display(), results.display()));
-            let options = RunOptions { out: out.clone(), workers, device, dry_run };
-            let (records, counts) = run_toy_experiment(&runs, &options, &log)?;
-            if dry_run {
-                return Ok(());
-            }
-            for (stage, (computed, cached)) in &counts.stages {
-                log.line(format!("stage {stage}: {computed} computed, {cached} cached"));
-            }
-            let index = ExperimentIndex {
-                name: name.clone(),
-                config_file: config.clone(),
-                results,
-                runs: records.iter().map(|r| r.id.clone()).collect(),
-                report: experiment.config.report.clone(),
-            };
-            index.save(&out)?;
-            eda_experiments::report::write_counts(&out, &counts)?;
-            for path in write_report(&index, &records)? {
-                log.line(format!("wrote {}", path.display()));
-            }
-            log.line(format!("done in {:.1?}", start.elapsed()));
-            Ok(())
-        }
+        Command::Run(args) => run_experiment(args),
         Command::Verify { cache } => {
             let checked = eda_experiments::ArtifactCache::at(cache.clone()).verify()?;
             eprintln!("verify: {checked} artifacts in {} match their checksums", cache.display());
             Ok(())
         }
-        Command::Report { out } => {
-            #[cfg(feature = "mujoco")]
-            if eda_experiments::locomotion_report::LocomotionIndex::path(&out).exists() {
-                let index = eda_experiments::locomotion_report::LocomotionIndex::load(&out)?;
-                let records = index.records(&out)?;
-                for path in eda_experiments::locomotion_report::write_locomotion_report(&index, &records)? {
-                    eprintln!("wrote {}", path.display());
-                }
-                return Ok(());
-            }
-            let index = ExperimentIndex::load(&out)?;
-            let records = index.records(&out)?;
-            for path in write_report(&index, &records)? {
-                eprintln!("wrote {}", path.display());
-            }
-            Ok(())
+        Command::Report { out } => report(&out),
+        Command::Data { command } => data(command),
+        Command::Critic { data, config, seed, out, device } => {
+            let job = eda_experiments::critic_job::CriticJob::load(config.as_deref())?;
+            let device = eda_models::device_from_name(&device)
+                .map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+            eda_experiments::critic_job::run_critic_job(&data, &job, seed, &out, &device).map(|_| ())
         }
-        Command::Data { command: DataCommand::Toy { task, size, seed, out } } => {
+        #[cfg(feature = "mujoco")]
+        Command::Sac { env, config, seed, out } => {
+            let config = eda_experiments::sac_job::load_sac_config(config.as_deref())?;
+            eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
+        }
+        Command::Bench { device } => bench(&device),
+    }
+}
+
+/// `eda run`: a toy experiment here, a locomotion one in [`run_locomotion`].
+fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
+    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache } = args;
+    let start = Instant::now();
+    #[cfg(feature = "mujoco")]
+    if eda_experiments::locomotion_config::is_locomotion(&config)? {
+        return run_locomotion(&config, out, results, cache, &seeds, &device, workers, dry_run);
+    }
+    let _ = cache;
+    let experiment = LoadedExperiment::load(&config)?;
+    let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
+    let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
+        file: config.clone(),
+        key: "--device".into(),
+        why: e.to_string(),
+    })?;
+    let name = &experiment.config.name;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(name));
+    let results = results.unwrap_or_else(|| PathBuf::from("results").join(name));
+    let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let log = Log::default();
+    log.line(format!("{}: {} runs, cache {}, report {}", config.display(), runs.len(), out.display(), results.display()));
+    let options = RunOptions { out: out.clone(), workers, device, dry_run };
+    let (records, counts) = run_toy_experiment(&runs, &options, &log)?;
+    if dry_run {
+        return Ok(());
+    }
+    for (stage, (computed, cached)) in &counts.stages {
+        log.line(format!("stage {stage}: {computed} computed, {cached} cached"));
+    }
+    let index = ExperimentIndex {
+        name: name.clone(),
+        config_file: config.clone(),
+        results,
+        runs: records.iter().map(|r| r.id.clone()).collect(),
+        report: experiment.config.report.clone(),
+    };
+    index.save(&out)?;
+    eda_experiments::report::write_counts(&out, &counts)?;
+    for path in write_report(&index, &records)? {
+        log.line(format!("wrote {}", path.display()));
+    }
+    log.line(format!("done in {:.1?}", start.elapsed()));
+    Ok(())
+}
+
+/// `eda report`: the table, summary, metrics and figures of a finished run folder again.
+fn report(out: &std::path::Path) -> Result<(), ExperimentError> {
+    #[cfg(feature = "mujoco")]
+    if eda_experiments::locomotion_report::LocomotionIndex::path(out).exists() {
+        let index = eda_experiments::locomotion_report::LocomotionIndex::load(out)?;
+        let records = index.records(out)?;
+        for path in eda_experiments::locomotion_report::write_locomotion_report(&index, &records)? {
+            eprintln!("wrote {}", path.display());
+        }
+        return Ok(());
+    }
+    let index = ExperimentIndex::load(out)?;
+    let records = index.records(out)?;
+    for path in write_report(&index, &records)? {
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// `eda data ...`.
+fn data(command: DataCommand) -> Result<(), ExperimentError> {
+    match command {
+        DataCommand::Toy { task, size, seed, out } => {
             let task: eda_data::ToyTask = task.parse().map_err(|e: eda_data::DataError| ExperimentError::Config { file: "--task".into(), key: "task".into(), why: e.to_string() })?;
             if size == 0 {
                 return Err(ExperimentError::Config { file: "--size".into(), key: "size".into(), why: "must be at least 1".into() });
@@ -267,13 +298,13 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             Ok(())
         }
         #[cfg(feature = "hdf5")]
-        Command::Data { command: DataCommand::D4rl { file, env, out } } => import(&file, &env, &out, "d4rl", eda_data::import_d4rl),
+        DataCommand::D4rl { file, env, out } => import(&file, &env, &out, "d4rl", eda_data::import_d4rl),
         #[cfg(feature = "hdf5")]
-        Command::Data { command: DataCommand::Minari { file, env, out } } => import(&file, &env, &out, "minari", eda_data::import_minari),
+        DataCommand::Minari { file, env, out } => import(&file, &env, &out, "minari", eda_data::import_minari),
         #[cfg(feature = "mujoco")]
-        Command::Data { command: DataCommand::Generate { name, run, size, seed, out } } => generate_dataset(&name, run.as_deref(), size, seed, &out),
+        DataCommand::Generate { name, run, size, seed, out } => generate_dataset(&name, run.as_deref(), size, seed, &out),
         #[cfg(feature = "mujoco")]
-        Command::Data { command: DataCommand::Publish { run, out } } => {
+        DataCommand::Publish { run, out } => {
             if !run.join("agent.ckpt").exists() {
                 eprintln!("data: warning: {} has not finished its budget (no agent.ckpt); its last snapshot is not final", run.display());
             }
@@ -284,7 +315,7 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             eprintln!("data: published {} snapshots of {} into {}", published.len(), run.display(), out.display());
             Ok(())
         }
-        Command::Data { command: DataCommand::Inspect { file, alpha } } => {
+        DataCommand::Inspect { file, alpha } => {
             match eda_data::Transitions::read_parquet(&file) {
                 Ok(set) => print!("{}", inspect(&set)),
                 Err(transitions_error) => match eda_align::AlignmentSet::read_parquet(&file) {
@@ -297,57 +328,48 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             }
             Ok(())
         }
-        Command::Critic { data, config, seed, out, device } => {
-            let job = eda_experiments::critic_job::CriticJob::load(config.as_deref())?;
-            let device = eda_models::device_from_name(&device)
-                .map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
-            eda_experiments::critic_job::run_critic_job(&data, &job, seed, &out, &device).map(|_| ())
-        }
-        #[cfg(feature = "mujoco")]
-        Command::Sac { env, config, seed, out } => {
-            let config = eda_experiments::sac_job::load_sac_config(config.as_deref())?;
-            eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
-        }
-        Command::Bench { device: name } => {
-            let device = eda_models::device_from_name(&name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
-            let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-            println!("eda benchmark (models, critic, alignment), device {name}, {threads} hardware threads\n");
-            if name != "flex" {
-                let (energy, gradient) = eda_models::benchmark::agreement_with_flex(&eda_models::NetConfig::default(), 512, &device);
-                println!("agreement with flex (BDM, same weights, 512 inputs): max relative difference {energy:.2e} in energies, {gradient:.2e} in action-gradients\n");
-            }
-            let mut rows = eda_models::benchmark::reference_table(&device);
-            rows.extend(eda_critic::benchmark::reference_table(&device));
-            rows.extend(eda_align::benchmark::reference_table(&device));
-            print!("{}", eda_models::benchmark::markdown(&rows));
-            #[cfg(feature = "mujoco")]
-            {
-                // The stages of a locomotion run at the CPU budget (hopper's sizes).
-                let c = eda_experiments::locomotion_config::LocomotionConfig::default();
-                let net = c.task_net();
-                let sampler = eda_models::DpmSolverConfig { clip: None, ..c.sampler.clone() };
-                let rows = vec![
-                    eda_models::benchmark::bdm_train_step(&net, c.pretrain.batch_size, &device),
-                    eda_models::benchmark::eps_net_train_step(&net, c.pretrain.batch_size, &device),
-                    eda_align::benchmark::alignment_step(&net, c.align.batch_states, c.k, &device),
-                    eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
-                    eda_models::benchmark::bdm_sampling(&net, c.episodes, c.best_of, &sampler, &device),
-                ];
-                println!("\nlocomotion CPU budget (configs/locomotion/cpu/base.yaml), hopper sizes |S| = 11, |A| = 3:\n");
-                print!("{}", eda_models::benchmark::markdown(&rows));
-                // The data collector's update (configs/sac/cpu.yaml; HalfCheetah and Walker2d sizes).
-                println!("\nSAC (configs/sac/cpu.yaml), |S| = 17, |A| = 6:\n");
-                print!("{}", eda_models::benchmark::markdown(&eda_envs::sac_timing::sac_rows(256, &device)));
-            }
-            let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;
-            println!("\n| data path | s | rate |\n|---|---:|---:|");
-            for row in data {
-                let rate = row.rate.map(|(v, unit)| format!("{v:.0} {unit}")).unwrap_or_default();
-                println!("| {} | {:.3} | {rate} |", row.name, row.seconds);
-            }
-            Ok(())
-        }
     }
+}
+
+/// `eda bench`: the speed tables of this machine, one run.
+fn bench(name: &str) -> Result<(), ExperimentError> {
+    let device = eda_models::device_from_name(name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    println!("eda benchmark (models, critic, alignment), device {name}, {threads} hardware threads\n");
+    if name != "flex" {
+        let (energy, gradient) = eda_models::benchmark::agreement_with_flex(&eda_models::NetConfig::default(), 512, &device);
+        println!("agreement with flex (BDM, same weights, 512 inputs): max relative difference {energy:.2e} in energies, {gradient:.2e} in action-gradients\n");
+    }
+    let mut rows = eda_models::benchmark::reference_table(&device);
+    rows.extend(eda_critic::benchmark::reference_table(&device));
+    rows.extend(eda_align::benchmark::reference_table(&device));
+    print!("{}", eda_models::benchmark::markdown(&rows));
+    #[cfg(feature = "mujoco")]
+    {
+        // The stages of a locomotion run at the CPU budget (hopper's sizes).
+        let c = eda_experiments::locomotion_config::LocomotionConfig::default();
+        let net = c.task_net();
+        let sampler = eda_models::DpmSolverConfig { clip: None, ..c.sampler.clone() };
+        let rows = vec![
+            eda_models::benchmark::bdm_train_step(&net, c.pretrain.batch_size, &device),
+            eda_models::benchmark::eps_net_train_step(&net, c.pretrain.batch_size, &device),
+            eda_align::benchmark::alignment_step(&net, c.align.batch_states, c.k, &device),
+            eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
+            eda_models::benchmark::bdm_sampling(&net, c.episodes, c.best_of, &sampler, &device),
+        ];
+        println!("\nlocomotion CPU budget (configs/locomotion/cpu/base.yaml), hopper sizes |S| = 11, |A| = 3:\n");
+        print!("{}", eda_models::benchmark::markdown(&rows));
+        // The data collector's update (configs/sac/cpu.yaml; HalfCheetah and Walker2d sizes).
+        println!("\nSAC (configs/sac/cpu.yaml), |S| = 17, |A| = 6:\n");
+        print!("{}", eda_models::benchmark::markdown(&eda_envs::sac_timing::sac_rows(256, &device)));
+    }
+    let data = eda_data::benchmark::data_table(1_000_000, 17, 6, &std::env::temp_dir()).map_err(|e| ExperimentError::Stage { stage: "bench".into(), why: e.to_string() })?;
+    println!("\n| data path | s | rate |\n|---|---:|---:|");
+    for row in data {
+        let rate = row.rate.map(|(v, unit)| format!("{v:.0} {unit}")).unwrap_or_default();
+        println!("| {} | {:.3} | {rate} |", row.name, row.seconds);
+    }
+    Ok(())
 }
 
 /// `eda run` on a locomotion experiment (a file with a `locomotion` section).

@@ -1,0 +1,158 @@
+//! The evaluation stage of a locomotion run: each method's policy in the simulator for
+//! `episodes` seeded episodes, all live episodes in one batch. Gaussian BC acts with its mean,
+//! GMM and diffusion BC with a sample, AWR deterministically; best-of-N and the EDA methods take
+//! the best of `best_of` BDM samples by the critic's Q. Diffusion samples are clipped to the
+//! action box. The cached artifact is the episodes' scores and returns.
+
+use std::time::Instant;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_align::sample_best_of_n;
+use eda_critic::{Critic, DeterministicPolicy, Iql};
+use eda_envs::{evaluate, BatchPolicy, EnvError};
+use eda_models::checkpoint;
+use eda_models::{clip_to_box, random_sign_move, sign_randomised_move, Bdm, DpmSolver, EpsNet, GaussianPolicy, Gmm, NoisePredictor};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::artifact_cache::{write_json, write_seconds, ArtifactCache};
+use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
+use crate::locomotion_keys::{stage_seed, Keys};
+use crate::locomotion_plan::Job;
+use crate::locomotion_record::MethodResult;
+use crate::locomotion_runner::LocomotionStages;
+use crate::training_stage::stage_failed;
+use crate::ExperimentError;
+
+/// A policy that can fail, as the evaluator's `BatchPolicy`.
+struct FallibleActor<F>(F);
+
+impl<F: FnMut(&[f32], usize) -> Result<Vec<f32>, String>> BatchPolicy for FallibleActor<F> {
+    fn act(&mut self, observations: &[f32], rows: usize) -> Result<Vec<f32>, EnvError> {
+        (self.0)(observations, rows).map_err(|what| EnvError::Invalid { what })
+    }
+}
+
+fn to_vec(t: Tensor<2>) -> Result<Vec<f32>, String> {
+    t.into_data().try_into_vec::<f32>().map_err(|e| format!("{e:?}"))
+}
+
+/// Evaluates one method of one run (cached as `eval-<key>.json`).
+impl LocomotionStages<'_> {
+pub(crate) fn eval_stage(&self, method: Method, Job { run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
+    let (cache, log, device) = (&self.cache, self.log, &self.device);
+    let path = cache.path("eval", &keys.evals[&method], "json");
+    if path.exists() {
+        return Ok(());
+    }
+    let c = &run.config;
+    let (low, high) = &self.boxes[&c.dataset.task];
+    let task = c.dataset.task;
+    let fail = |e: &dyn std::fmt::Display| stage_failed(&format!("eval {method}"), &run.id, e);
+    let solver = self.sampler(c).map_err(|e| fail(&e))?;
+    let model_path = cache.path(method.model_stage(), &keys.models[&method], "ckpt");
+    let s = task.observation_dim();
+    let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
+    let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
+    let bar = log.bar(format!("{} {method} eval", c.dataset), c.episodes);
+    let start = Instant::now();
+    // Episode seeds apart from the SAC evaluations' and from each other training seed's.
+    let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
+    let mut on_step = |step: usize, live: usize| {
+        if step % 50 == 0 {
+            bar.set_message(format!("step {step}, {live} live"));
+            bar.set_position((c.episodes - live) as u64);
+        }
+    };
+    let evaluation = match method {
+        Method::GaussianBc => {
+            let policy: GaussianPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| policy.mean(Some(states(obs, rows)), rows, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
+        }
+        Method::GmmBc => {
+            let policy: Gmm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+            evaluate(
+                task,
+                &mut FallibleActor(|obs: &[f32], rows| policy.sample(Some(states(obs, rows)), rows, &mut rng, device).map_err(|e| e.to_string()).and_then(|a| to_vec(clip_to_box(a, low, high)))),
+                &seeds,
+                &mut on_step,
+            )
+        }
+        Method::DiffusionBc => {
+            let model: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&model, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
+        }
+        Method::IqlAwr => {
+            let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
+        }
+        _ => {
+            let model = acted_bdm(cache, method, c, keys, None, device).map_err(|e| fail(&e))?;
+            let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
+            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
+        }
+    }
+    .map_err(|e| fail(&e))?;
+    bar.finish_and_clear();
+    let result = MethodResult {
+        method,
+        scores: evaluation.episodes.iter().map(|e| e.score).collect(),
+        returns: evaluation.episodes.iter().map(|e| e.episode_return).collect(),
+        train_seconds: 0.0,
+        eval_seconds: 0.0,
+        parameter_move: None,
+    };
+    // Times beside the artifact (filled into the record), so that the artifact is deterministic.
+    write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;
+    write_json(&path, &result)?;
+    let (mean, std) = evaluation.scores();
+    log.line(format!("[{}] {method}: score {mean:.1} +- {std:.1} over {} episodes in {:.1?}", run.id, c.episodes, start.elapsed()));
+    Ok(())
+}
+}
+
+/// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
+/// config's perturbation says (from `behavior` when given, else from the cached one).
+pub(crate) fn acted_bdm(cache: &ArtifactCache, method: Method, c: &LocomotionConfig, keys: &Keys, behavior: Option<&Bdm>, device: &Device) -> Result<Bdm, String> {
+    let load = |stage: &str, key: &str| checkpoint::load::<Bdm>(&cache.path(stage, key, "ckpt"), device).map_err(|e| e.to_string());
+    let model = load(method.model_stage(), &keys.models[&method])?;
+    let seed = stage_seed(c.seed, "perturbation");
+    match c.perturbation {
+        Perturbation::None => Ok(model),
+        Perturbation::RandomSigns(size) => Ok(random_sign_move(model, size, seed)),
+        Perturbation::AlignmentSizes => {
+            let behavior = match behavior {
+                Some(b) => b.clone(),
+                None => load("behavior", &keys.behavior)?,
+            };
+            sign_randomised_move(behavior, &model, seed).map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// Best-of-N by the critic's Q from a diffusion policy.
+#[allow(clippy::too_many_arguments)]
+fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic: &Iql, states: Tensor<2>, rows: usize, n: usize, rng: &mut ChaCha8Rng, device: &Device) -> Result<Vec<f32>, String> {
+    let mut failure = None;
+    let actions = sample_best_of_n(
+        model,
+        solver,
+        Some(states),
+        rows,
+        n,
+        |s, a| match critic.q_values(s.unwrap_or_default(), a, 4096, device) {
+            Ok(q) => q,
+            Err(e) => {
+                failure = Some(e.to_string());
+                vec![0.0; a.len() / model.action_dim()]
+            }
+        },
+        rng,
+        device,
+    )
+    .map_err(|e| e.to_string())?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(actions),
+    }
+}

@@ -1,0 +1,98 @@
+//! The cache keys of a locomotion run: each artifact's key is a hash of exactly the fields its
+//! stage reads, and of the keys of the artifacts it reads (a K sweep shares the behavior model
+//! and the critic). The diagnostic fields (`perturbation`, `shuffled_labels`, `finetune`) change
+//! only the keys of the artifacts they touch, and only when set, so the table's cache serves
+//! them.
+
+use std::collections::BTreeMap;
+
+use eda_align::AlignConfig;
+use eda_models::checkpoint::fnv1a64;
+use eda_models::{LearningRateDecay, PretrainConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::artifact_cache::stage_key;
+use crate::locomotion_config::{Finetune, LocomotionConfig, Method, Perturbation};
+use crate::ExperimentError;
+
+/// The cache keys of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Keys {
+    pub(crate) dataset: String,
+    pub(crate) behavior: String,
+    pub(crate) critic: String,
+    pub(crate) set: String,
+    /// Method -> the key of the model it acts with (its own or a shared one).
+    pub(crate) models: BTreeMap<Method, String>,
+    /// Method -> its evaluation key.
+    pub(crate) evals: BTreeMap<Method, String>,
+}
+
+/// The snapshot series a dataset is rolled out from: its manifest and run record.
+fn snapshot_digest(config: &LocomotionConfig) -> Result<String, ExperimentError> {
+    let run = config.snapshot_run();
+    let mut bytes = Vec::new();
+    // Random data reads no snapshots.
+    let files = if config.dataset.recipe == eda_envs::Recipe::Random { vec![] } else { vec![run.join("run.json"), run.join("snapshots").join("manifest.json")] };
+    for file in files {
+        bytes.extend(std::fs::read(&file).map_err(|e| {
+            ExperimentError::Stage { stage: "dataset".into(), why: format!("{}: {e} (the SAC snapshots of {}; see snapshots/README.md)", file.display(), config.dataset.task) }
+        })?);
+    }
+    Ok(format!("{:016x}", fnv1a64(&bytes)))
+}
+
+impl Keys {
+    pub(crate) fn of(c: &LocomotionConfig) -> Result<Self, ExperimentError> {
+        let dataset = stage_key("dataset", &(c.dataset, snapshot_digest(c)?, c.dataset_size, c.dataset_seed));
+        let behavior = stage_key("behavior", &(&dataset, c.task_net(), &c.pretrain, c.seed));
+        let critic = stage_key("critic", &(&dataset, &c.hidden, &c.critic, c.seed));
+        let set = stage_key("alignment_set", &(&behavior, &critic, c.k, c.alignment_fraction, &c.sampler, c.seed));
+        let mut models = BTreeMap::new();
+        for &method in &c.methods {
+            let stage = method.model_stage();
+            let key = match method {
+                Method::GaussianBc => stage_key(stage, &(&dataset, &c.hidden, &c.pretrain, c.seed)),
+                Method::GmmBc => stage_key(stage, &(&dataset, &c.hidden, c.gmm_components, &c.pretrain, c.seed)),
+                Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
+                Method::BestOfN => behavior.clone(),
+                _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
+                // Critic labels keep the key they had before shuffling existed.
+                eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
+                eda => stage_key(stage, &(&set, &aligned_config(c, eda))),
+            };
+            models.insert(method, key);
+        }
+        let evals = models
+            .iter()
+            .map(|(&m, model)| {
+                let uses_critic = matches!(m, Method::BestOfN) || m.alignment_loss().is_some();
+                let critic_key = uses_critic.then_some(&critic);
+                let best_of = if uses_critic { c.best_of } else { 1 };
+                // Unperturbed evaluations keep the keys they had before perturbations existed.
+                let key = match c.perturbation {
+                    Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
+                    moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
+                };
+                (m, key)
+            })
+            .collect();
+        Ok(Self { dataset, behavior, critic, set, models, evals })
+    }
+}
+
+/// The alignment config of an EDA method (its loss set).
+pub(crate) fn aligned_config(c: &LocomotionConfig, method: Method) -> AlignConfig {
+    AlignConfig { loss: method.alignment_loss().expect("an EDA method"), ..c.align.clone() }
+}
+
+/// The pretraining continued for the alignment's steps at its rate (`finetune: behavior-cloning`).
+pub(crate) fn behavior_cloning_config(c: &LocomotionConfig) -> PretrainConfig {
+    PretrainConfig { steps: c.align.steps, batch_size: c.pretrain.batch_size, learning_rate: c.align.learning_rate, decay: LearningRateDecay::Constant }
+}
+
+/// Independent seeds per stage (FNV-1a of the stage name, the seed folded in).
+pub(crate) fn stage_seed(seed: u64, stage: &str) -> u64 {
+    fnv1a64(format!("{stage}:{seed}").as_bytes())
+}

@@ -1,0 +1,83 @@
+//! The stage graph of a locomotion experiment as levels of artifacts: every artifact of a level
+//! reads only artifacts of earlier levels, so a level's artifacts can be computed in any order
+//! and at once. Each level lists its distinct artifacts (by stage and key) in the order of the
+//! runs that need them, the first run that needs one standing for all.
+
+use crate::locomotion_config::{LocomotionRun, Method};
+use crate::locomotion_keys::Keys;
+use crate::worker_pool::distinct_by;
+
+/// What an artifact is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stage {
+    /// The D4RL recipe rolled out from the SAC snapshots.
+    Dataset,
+    /// The behavior BDM (M4).
+    Behavior,
+    /// The IQL critic (M5, M6).
+    Critic,
+    /// Gaussian, GMM or diffusion BC: trained on the dataset alone.
+    Baseline(Method),
+    /// IQL's AWR policy (needs the critic).
+    Awr,
+    /// K behavior candidates per state, labelled by the critic.
+    AlignmentSet,
+    /// The behavior BDM aligned by one EDA method (or trained on, `finetune: behavior-cloning`).
+    Aligned(Method),
+    /// One method's episodes in the simulator.
+    Eval(Method),
+}
+
+impl Stage {
+    /// The artifact's file-name prefix in the cache (and the name its stage seed is drawn from).
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Stage::Dataset => "dataset",
+            Stage::Behavior => "behavior",
+            Stage::Critic => "critic",
+            Stage::Baseline(method) => method.model_stage(),
+            Stage::Awr => "awr",
+            Stage::AlignmentSet => "alignment_set",
+            Stage::Aligned(_) => "aligned",
+            Stage::Eval(_) => "eval",
+        }
+    }
+}
+
+/// One artifact to compute: its stage, its key and the run that needs it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Job<'a> {
+    pub(crate) stage: Stage,
+    pub(crate) key: &'a str,
+    pub(crate) run: &'a LocomotionRun,
+    pub(crate) keys: &'a Keys,
+}
+
+/// The five levels of `runs`: datasets; models trained on the dataset (behavior BDM, critic,
+/// BC baselines); what needs the critic (AWR, alignment sets); aligned BDMs; evaluations.
+pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5] {
+    let mut levels: [Vec<Job<'a>>; 5] = Default::default();
+    for (run, keys) in runs {
+        let job = |stage, key: &'a str| Job { stage, key, run, keys };
+        let methods = &run.config.methods;
+        levels[0].push(job(Stage::Dataset, &keys.dataset));
+        levels[1].push(job(Stage::Behavior, &keys.behavior));
+        levels[1].push(job(Stage::Critic, &keys.critic));
+        for &method in methods.iter().filter(|m| matches!(m, Method::GaussianBc | Method::GmmBc | Method::DiffusionBc)) {
+            levels[1].push(job(Stage::Baseline(method), &keys.models[&method]));
+        }
+        if methods.iter().any(|m| m.alignment_loss().is_some()) {
+            levels[2].push(job(Stage::AlignmentSet, &keys.set));
+        }
+        if let Some(key) = keys.models.get(&Method::IqlAwr) {
+            levels[2].push(job(Stage::Awr, key));
+        }
+        for &method in methods.iter().filter(|m| m.alignment_loss().is_some()) {
+            levels[3].push(job(Stage::Aligned(method), &keys.models[&method]));
+        }
+        for &method in methods {
+            levels[4].push(job(Stage::Eval(method), &keys.evals[&method]));
+        }
+    }
+    levels.map(|level| distinct_by(&level, |job| format!("{}-{}", job.stage.name(), job.key)).into_iter().copied().collect())
+}
