@@ -183,10 +183,19 @@ impl Aligner {
         c.loss.loss(self.logits(batch), batch.values.clone(), c.alpha, c.ipo_tau)
     }
 
-    /// One Adam step of `pi` at step index `step` (for the learning-rate schedule).
+    /// One Adam step of `pi` on the configured loss, at step index `step` (for the
+    /// learning-rate schedule).
     pub fn step(&mut self, batch: &CandidateBatch, step: usize) -> Result<f64, AlignError> {
+        let (kind, alpha, ipo_tau) = (self.config.loss, self.config.alpha, self.config.ipo_tau);
+        self.step_with(batch, step, &|logits, values| kind.loss(logits, values, alpha, ipo_tau))
+    }
+
+    /// One Adam step of `pi` on a loss of the caller's, `loss(logits, values)` on the implicit
+    /// logits and the candidates' values (both `[B, K]`): how a loss outside [`LossKind`] is
+    /// aligned with (docs/extending.md).
+    pub fn step_with(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Result<f64, AlignError> {
         self.adam.set_learning_rate(self.config.learning_rate_at(step));
-        let loss = self.loss(batch);
+        let loss = loss(self.logits(batch), batch.values.clone());
         let policy = self.policy.clone();
         let (policy, value) = self.adam.step(policy, loss)?;
         self.policy = policy;
@@ -202,6 +211,24 @@ pub fn align(
     behavior: Bdm,
     set: &AlignmentSet,
     config: &AlignConfig,
+    seed: u64,
+    device: &Device,
+    checkpoint: Option<&TrainingCheckpoint>,
+    on_step: impl FnMut(usize, f64),
+) -> Result<Bdm, AlignError> {
+    let (kind, alpha, ipo_tau) = (config.loss, config.alpha, config.ipo_tau);
+    align_with(behavior, set, config, &|logits, values| kind.loss(logits, values, alpha, ipo_tau), seed, device, checkpoint, on_step)
+}
+
+/// [`align`] on a loss of the caller's instead of `config.loss`: `loss(logits, values)` on the
+/// implicit logits `beta (f_pi - f_mu)` and the candidates' values, both `[B, K]`, returning the
+/// mean over the B states. Everything else (times, noise, Adam, resume) is [`align`]'s.
+#[allow(clippy::too_many_arguments)]
+pub fn align_with(
+    behavior: Bdm,
+    set: &AlignmentSet,
+    config: &AlignConfig,
+    loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>,
     seed: u64,
     device: &Device,
     checkpoint: Option<&TrainingCheckpoint>,
@@ -233,8 +260,8 @@ pub fn align(
     }
     for step in start..config.steps {
         let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, config.max_time, &mut rng, device);
-        let loss = aligner.step(&batch, step)?;
-        on_step(step, loss);
+        let value = aligner.step_with(&batch, step, loss)?;
+        on_step(step, value);
         if let Some(c) = checkpoint {
             c.save_if_due(step + 1, config.steps, &aligner.policy, &aligner.adam, &rng)?;
         }

@@ -11,7 +11,7 @@ mod error;
 mod label_statistics;
 pub mod toy_pipeline;
 
-pub use aligner::{align, AlignConfig, Aligner, CandidateBatch};
+pub use aligner::{align, align_with, AlignConfig, Aligner, CandidateBatch};
 pub use alignment_loss::{dpo_loss, implicit_logits, ipo_loss, plackett_luce_loss, preference_loss, value_loss, LossKind};
 pub use alignment_set::AlignmentSet;
 pub use best_of_n::{sample_best_of_n, select_best};
