@@ -1,6 +1,6 @@
 //! The worker pool both runners compute a stage's distinct artifacts on: plain scoped threads
-//! pulling items from a shared counter (burn's Flex kernels run single-threaded at these sizes,
-//! so one artifact per core is what uses the machine).
+//! pulling items from a shared counter, one artifact per core. The workers share rayon's global
+//! pool for burn's large GEMMs; a pool per worker was measured slower (docs/performance.md).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;

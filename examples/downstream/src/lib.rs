@@ -142,15 +142,12 @@ impl BehaviorModel for MeanPolicy {
     }
 }
 
+// The kind tag is checked when loading; the config rebuilds the shapes before the weights load.
 impl Checkpointable for MeanPolicy {
     const KIND: &'static str = "mean_policy";
     type Config = MeanPolicyConfig;
-    fn checkpoint_config(&self) -> &MeanPolicyConfig {
-        &self.config
-    }
-    fn from_checkpoint_config(config: MeanPolicyConfig, device: &Device) -> Result<Self, ModelError> {
-        Ok(Self::new(config, 0, device))
-    }
+    fn checkpoint_config(&self) -> &MeanPolicyConfig { &self.config }
+    fn from_checkpoint_config(config: MeanPolicyConfig, device: &Device) -> Result<Self, ModelError> { Ok(Self::new(config, 0, device)) }
 }
 
 // ---- A dataset recipe of the user's own. ----
