@@ -79,44 +79,55 @@ fn test_config(task: ToyTask) -> ToyConfig {
     config
 }
 
-#[test]
-fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
+/// One task's rows of the table: its behavior model aligned at three betas (and, at 0.1, the
+/// same target as (1 / beta, 1)), each asserted as it goes.
+fn align_at_three_betas(task: ToyTask) -> Vec<String> {
     let device = Device::flex();
     let train = device.clone().autodiff();
-    println!("| task | beta | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy behavior / aligned / target | gap closed |");
-    for task in [ToyTask::Moons, ToyTask::TwoSpirals] {
-        let config = test_config(task);
-        let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config).unwrap(), &train, None, |_, _| {}).unwrap();
-        let behavior_points = sample_toy_model(&config, &behavior.valid(), "behavior", &device).unwrap();
-        let reference = toy_reference(&config).unwrap();
-        let set = toy_alignment_set(&config).unwrap();
-        for beta in [0.1, 0.3, 1.0] {
-            let config = ToyConfig { align: AlignConfig { beta, ..config.align.clone() }, ..config.clone() };
-            let aligned = align_toy(&config, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
-            let aligned_points = sample_toy_model(&config, &aligned.valid(), "aligned", &device).unwrap();
-            let r = ToyResult::measure(&config, &reference, &behavior_points, &aligned_points);
-            println!(
-                "| {task} | {beta} | {:.3} ({:.3}) | {:.3} | {:.3} ({:.3}) | {:.3} / {:.3} / {:.3} | {:.2} |",
-                r.behavior_vs_data.tv, r.behavior_vs_data.noise_floor, r.behavior_vs_target.tv, r.aligned_vs_target.tv,
-                r.aligned_vs_target.noise_floor, r.behavior_vs_target.mean_energy, r.aligned_vs_target.mean_energy,
-                r.aligned_vs_target.target_mean_energy, r.gap_closed()
-            );
-            assert!(r.gap_closed() >= 0.8, "{task} beta {beta}: gap closed {:.2}", r.gap_closed());
-            if beta == 0.1 {
-                // As written, (M7) at beta < 1 overshoots its target (its t > 0 optimum is not the
-                // diffused target: tests/time_bias.rs), so its TV is not asserted. The same target
-                // written as (alpha / beta, 1) has the diffused target as its optimum at every t,
-                // which shows most at the smallest beta.
-                let rescaled = ToyConfig { align: AlignConfig { alpha: 1.0 / beta, beta: 1.0, ..config.align.clone() }, ..config.clone() };
-                let aligned = align_toy(&rescaled, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
-                let points = sample_toy_model(&rescaled, &aligned.valid(), "aligned", &device).unwrap();
-                let q = ToyResult::measure(&rescaled, &reference, &behavior_points, &points);
-                println!("| {task} | alpha {:.1}, beta 1 | | {:.3} | {:.3} | {:.3} / {:.3} / {:.3} | {:.2} |", 1.0 / beta, q.behavior_vs_target.tv, q.aligned_vs_target.tv, q.behavior_vs_target.mean_energy, q.aligned_vs_target.mean_energy, q.aligned_vs_target.target_mean_energy, q.gap_closed());
-                assert!((q.aligned_vs_target.target_mean_energy - r.aligned_vs_target.target_mean_energy).abs() < 1e-12, "not the same target");
-                assert!(q.aligned_vs_target.tv < r.aligned_vs_target.tv, "{task} beta {beta}: (1/beta, 1) TV {:.3} not below (1, beta)'s {:.3}", q.aligned_vs_target.tv, r.aligned_vs_target.tv);
-            }
+    let mut rows = Vec::new();
+    let config = test_config(task);
+    let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config).unwrap(), &train, None, |_, _| {}).unwrap();
+    let behavior_points = sample_toy_model(&config, &behavior.valid(), "behavior", &device).unwrap();
+    let reference = toy_reference(&config).unwrap();
+    let set = toy_alignment_set(&config).unwrap();
+    for beta in [0.1, 0.3, 1.0] {
+        let config = ToyConfig { align: AlignConfig { beta, ..config.align.clone() }, ..config.clone() };
+        let aligned = align_toy(&config, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
+        let aligned_points = sample_toy_model(&config, &aligned.valid(), "aligned", &device).unwrap();
+        let r = ToyResult::measure(&config, &reference, &behavior_points, &aligned_points);
+        rows.push(format!(
+            "| {task} | {beta} | {:.3} ({:.3}) | {:.3} | {:.3} ({:.3}) | {:.3} / {:.3} / {:.3} | {:.2} |",
+            r.behavior_vs_data.tv, r.behavior_vs_data.noise_floor, r.behavior_vs_target.tv, r.aligned_vs_target.tv,
+            r.aligned_vs_target.noise_floor, r.behavior_vs_target.mean_energy, r.aligned_vs_target.mean_energy,
+            r.aligned_vs_target.target_mean_energy, r.gap_closed()
+        ));
+        assert!(r.gap_closed() >= 0.8, "{task} beta {beta}: gap closed {:.2}", r.gap_closed());
+        if beta == 0.1 {
+            // As written, (M7) at beta < 1 overshoots its target (its t > 0 optimum is not the
+            // diffused target: tests/time_bias.rs), so its TV is not asserted. The same target
+            // written as (alpha / beta, 1) has the diffused target as its optimum at every t,
+            // which shows most at the smallest beta.
+            let rescaled = ToyConfig { align: AlignConfig { alpha: 1.0 / beta, beta: 1.0, ..config.align.clone() }, ..config.clone() };
+            let aligned = align_toy(&rescaled, behavior.clone(), &set, &train, None, |_, _| {}).unwrap();
+            let points = sample_toy_model(&rescaled, &aligned.valid(), "aligned", &device).unwrap();
+            let q = ToyResult::measure(&rescaled, &reference, &behavior_points, &points);
+            rows.push(format!("| {task} | alpha {:.1}, beta 1 | | {:.3} | {:.3} | {:.3} / {:.3} / {:.3} | {:.2} |", 1.0 / beta, q.behavior_vs_target.tv, q.aligned_vs_target.tv, q.behavior_vs_target.mean_energy, q.aligned_vs_target.mean_energy, q.aligned_vs_target.target_mean_energy, q.gap_closed()));
+            assert!((q.aligned_vs_target.target_mean_energy - r.aligned_vs_target.target_mean_energy).abs() < 1e-12, "not the same target");
+            assert!(q.aligned_vs_target.tv < r.aligned_vs_target.tv, "{task} beta {beta}: (1/beta, 1) TV {:.3} not below (1, beta)'s {:.3}", q.aligned_vs_target.tv, r.aligned_vs_target.tv);
         }
     }
+    rows
+}
+
+#[test]
+fn value_alignment_closes_the_mean_energy_gap_on_two_tasks() {
+    // The two tasks are independent: one thread each (a failed assertion fails the test as is).
+    let rows: Vec<String> = std::thread::scope(|scope| {
+        let tasks = [ToyTask::Moons, ToyTask::TwoSpirals].map(|task| scope.spawn(move || align_at_three_betas(task)));
+        tasks.into_iter().flat_map(|task| task.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))).collect()
+    });
+    println!("| task | beta | behavior TV to data (floor) | behavior TV to target | aligned TV to target (floor) | energy behavior / aligned / target | gap closed |");
+    rows.iter().for_each(|row| println!("{row}"));
     // The metric itself: the behavior data scores exactly its own mean energy.
     let config = test_config(ToyTask::Moons);
     let reference = toy_reference(&config).unwrap();
