@@ -37,78 +37,78 @@ fn to_vec(t: Tensor<2>) -> Result<Vec<f32>, String> {
     t.into_data().try_into_vec::<f32>().map_err(|e| format!("{e:?}"))
 }
 
-/// Evaluates one method of one run (cached as `eval-<key>.json`).
 impl LocomotionStages<'_> {
-pub(crate) fn eval_stage(&self, method: Method, Job { run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
-    let (cache, log, device) = (&self.cache, self.log, &self.device);
-    let path = cache.path("eval", &keys.evals[&method], "json");
-    if path.exists() {
-        return Ok(());
+    /// Evaluates one method of one run (cached as `eval-<key>.json`).
+    pub(crate) fn eval_stage(&self, method: Method, Job { run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
+        let (cache, log, device) = (&self.cache, self.log, &self.device);
+        let path = cache.path("eval", &keys.evals[&method], "json");
+        if path.exists() {
+            return Ok(());
+        }
+        let c = &run.config;
+        let (low, high) = &self.boxes[&c.dataset.task];
+        let task = c.dataset.task;
+        let fail = |e: &dyn std::fmt::Display| stage_failed(&format!("eval {method}"), &run.id, e);
+        let solver = self.sampler(c).map_err(|e| fail(&e))?;
+        let model_path = cache.path(method.model_stage(), &keys.models[&method], "ckpt");
+        let s = task.observation_dim();
+        let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
+        let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
+        let bar = log.bar(format!("{} {method} eval", c.dataset), c.episodes);
+        let start = Instant::now();
+        // Episode seeds apart from the SAC evaluations' and from each other training seed's.
+        let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
+        let mut on_step = |step: usize, live: usize| {
+            if step % 50 == 0 {
+                bar.set_message(format!("step {step}, {live} live"));
+                bar.set_position((c.episodes - live) as u64);
+            }
+        };
+        let evaluation = match method {
+            Method::GaussianBc => {
+                let policy: GaussianPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| policy.mean(Some(states(obs, rows)), rows, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
+            }
+            Method::GmmBc => {
+                let policy: Gmm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                evaluate(
+                    task,
+                    &mut FallibleActor(|obs: &[f32], rows| policy.sample(Some(states(obs, rows)), rows, &mut rng, device).map_err(|e| e.to_string()).and_then(|a| to_vec(clip_to_box(a, low, high)))),
+                    &seeds,
+                    &mut on_step,
+                )
+            }
+            Method::DiffusionBc => {
+                let model: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&model, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
+            }
+            Method::IqlAwr => {
+                let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
+            }
+            _ => {
+                let model = acted_bdm(cache, method, c, keys, None, device).map_err(|e| fail(&e))?;
+                let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
+            }
+        }
+        .map_err(|e| fail(&e))?;
+        bar.finish_and_clear();
+        let result = MethodResult {
+            method,
+            scores: evaluation.episodes.iter().map(|e| e.score).collect(),
+            returns: evaluation.episodes.iter().map(|e| e.episode_return).collect(),
+            train_seconds: 0.0,
+            eval_seconds: 0.0,
+            parameter_move: None,
+        };
+        // Times beside the artifact (filled into the record), so that the artifact is deterministic.
+        write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;
+        write_json(&path, &result)?;
+        let (mean, std) = evaluation.scores();
+        log.line(format!("[{}] {method}: score {mean:.1} +- {std:.1} over {} episodes in {:.1?}", run.id, c.episodes, start.elapsed()));
+        Ok(())
     }
-    let c = &run.config;
-    let (low, high) = &self.boxes[&c.dataset.task];
-    let task = c.dataset.task;
-    let fail = |e: &dyn std::fmt::Display| stage_failed(&format!("eval {method}"), &run.id, e);
-    let solver = self.sampler(c).map_err(|e| fail(&e))?;
-    let model_path = cache.path(method.model_stage(), &keys.models[&method], "ckpt");
-    let s = task.observation_dim();
-    let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
-    let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
-    let bar = log.bar(format!("{} {method} eval", c.dataset), c.episodes);
-    let start = Instant::now();
-    // Episode seeds apart from the SAC evaluations' and from each other training seed's.
-    let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
-    let mut on_step = |step: usize, live: usize| {
-        if step % 50 == 0 {
-            bar.set_message(format!("step {step}, {live} live"));
-            bar.set_position((c.episodes - live) as u64);
-        }
-    };
-    let evaluation = match method {
-        Method::GaussianBc => {
-            let policy: GaussianPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
-            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| policy.mean(Some(states(obs, rows)), rows, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
-        }
-        Method::GmmBc => {
-            let policy: Gmm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
-            evaluate(
-                task,
-                &mut FallibleActor(|obs: &[f32], rows| policy.sample(Some(states(obs, rows)), rows, &mut rng, device).map_err(|e| e.to_string()).and_then(|a| to_vec(clip_to_box(a, low, high)))),
-                &seeds,
-                &mut on_step,
-            )
-        }
-        Method::DiffusionBc => {
-            let model: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
-            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&model, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
-        }
-        Method::IqlAwr => {
-            let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
-            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
-        }
-        _ => {
-            let model = acted_bdm(cache, method, c, keys, None, device).map_err(|e| fail(&e))?;
-            let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
-            evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
-        }
-    }
-    .map_err(|e| fail(&e))?;
-    bar.finish_and_clear();
-    let result = MethodResult {
-        method,
-        scores: evaluation.episodes.iter().map(|e| e.score).collect(),
-        returns: evaluation.episodes.iter().map(|e| e.episode_return).collect(),
-        train_seconds: 0.0,
-        eval_seconds: 0.0,
-        parameter_move: None,
-    };
-    // Times beside the artifact (filled into the record), so that the artifact is deterministic.
-    write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;
-    write_json(&path, &result)?;
-    let (mean, std) = evaluation.scores();
-    log.line(format!("[{}] {method}: score {mean:.1} +- {std:.1} over {} episodes in {:.1?}", run.id, c.episodes, start.elapsed()));
-    Ok(())
-}
 }
 
 /// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
