@@ -94,6 +94,12 @@ impl AlignConfig {
         Ok(())
     }
 
+    /// The configured loss as a function of the logits and the values, both `[B, K]`.
+    pub fn loss_fn(&self) -> impl Fn(Tensor<2>, Tensor<2>) -> Tensor<1> + use<> {
+        let (kind, alpha, ipo_tau) = (self.loss, self.alpha, self.ipo_tau);
+        move |logits, values| kind.loss(logits, values, alpha, ipo_tau)
+    }
+
     fn learning_rate_at(&self, step: usize) -> f64 {
         self.decay.rate(self.learning_rate, step, self.steps)
     }
@@ -179,15 +185,13 @@ impl Aligner {
 
     /// The configured loss on a batch.
     pub fn loss(&self, batch: &CandidateBatch) -> Tensor<1> {
-        let c = &self.config;
-        c.loss.loss(self.logits(batch), batch.values.clone(), c.alpha, c.ipo_tau)
+        (self.config.loss_fn())(self.logits(batch), batch.values.clone())
     }
 
     /// One Adam step of `pi` on the configured loss, at step index `step` (for the
     /// learning-rate schedule).
     pub fn step(&mut self, batch: &CandidateBatch, step: usize) -> Result<f64, AlignError> {
-        let (kind, alpha, ipo_tau) = (self.config.loss, self.config.alpha, self.config.ipo_tau);
-        self.step_with(batch, step, &|logits, values| kind.loss(logits, values, alpha, ipo_tau))
+        self.step_with(batch, step, &self.config.loss_fn())
     }
 
     /// One Adam step of `pi` on a loss of the caller's, `loss(logits, values)` on the implicit
@@ -216,8 +220,7 @@ pub fn align(
     checkpoint: Option<&TrainingCheckpoint>,
     on_step: impl FnMut(usize, f64),
 ) -> Result<Bdm, AlignError> {
-    let (kind, alpha, ipo_tau) = (config.loss, config.alpha, config.ipo_tau);
-    align_with(behavior, set, config, &|logits, values| kind.loss(logits, values, alpha, ipo_tau), seed, device, checkpoint, on_step)
+    align_with(behavior, set, config, &config.loss_fn(), seed, device, checkpoint, on_step)
 }
 
 /// [`align`] on a loss of the caller's instead of `config.loss`: `loss(logits, values)` on the

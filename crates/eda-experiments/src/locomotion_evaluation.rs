@@ -15,7 +15,7 @@ use eda_models::{clip_to_box, random_sign_move, sign_randomised_move, Bdm, DpmSo
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::artifact_cache::{write_json, write_seconds, ArtifactCache};
+use crate::artifact_cache::{write_json, write_seconds};
 use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
 use crate::locomotion_keys::{stage_seed, Keys};
 use crate::locomotion_plan::Job;
@@ -87,8 +87,8 @@ impl LocomotionStages<'_> {
                 evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
             }
             _ => {
-                let model = acted_bdm(cache, method, c, keys, None, device).map_err(|e| fail(&e))?;
-                let critic: Iql = checkpoint::load(&cache.path("critic", &keys.critic, "ckpt"), device).map_err(|e| fail(&e))?;
+                let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;
+                let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;
                 evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
             }
         }
@@ -111,21 +111,23 @@ impl LocomotionStages<'_> {
     }
 }
 
-/// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
-/// config's perturbation says (from `behavior` when given, else from the cached one).
-pub(crate) fn acted_bdm(cache: &ArtifactCache, method: Method, c: &LocomotionConfig, keys: &Keys, behavior: Option<&Bdm>, device: &Device) -> Result<Bdm, String> {
-    let load = |stage: &str, key: &str| checkpoint::load::<Bdm>(&cache.path(stage, key, "ckpt"), device).map_err(|e| e.to_string());
-    let model = load(method.model_stage(), &keys.models[&method])?;
-    let seed = stage_seed(c.seed, "perturbation");
-    match c.perturbation {
-        Perturbation::None => Ok(model),
-        Perturbation::RandomSigns(size) => Ok(random_sign_move(model, size, seed)),
-        Perturbation::AlignmentSizes => {
-            let behavior = match behavior {
-                Some(b) => b.clone(),
-                None => load("behavior", &keys.behavior)?,
-            };
-            sign_randomised_move(behavior, &model, seed).map_err(|e| e.to_string())
+impl LocomotionStages<'_> {
+    /// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
+    /// config's perturbation says (from `behavior` when given, else from the cached one).
+    pub(crate) fn acted_bdm(&self, method: Method, c: &LocomotionConfig, keys: &Keys, behavior: Option<&Bdm>) -> Result<Bdm, String> {
+        let load = |stage: &str, key: &str| self.load::<Bdm>(stage, key, &self.device).map_err(|e| e.to_string());
+        let model = load(method.model_stage(), &keys.models[&method])?;
+        let seed = stage_seed(c.seed, "perturbation");
+        match c.perturbation {
+            Perturbation::None => Ok(model),
+            Perturbation::RandomSigns(size) => Ok(random_sign_move(model, size, seed)),
+            Perturbation::AlignmentSizes => {
+                let behavior = match behavior {
+                    Some(b) => b.clone(),
+                    None => load("behavior", &keys.behavior)?,
+                };
+                sign_randomised_move(behavior, &model, seed).map_err(|e| e.to_string())
+            }
         }
     }
 }

@@ -5,13 +5,11 @@
 use std::collections::BTreeMap;
 
 use eda_critic::IqlConfig;
-use eda_models::checkpoint;
 use eda_models::{parameter_move, Bdm, MoveSize};
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, write_json};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
-use crate::locomotion_evaluation::acted_bdm;
 use crate::locomotion_keys::Keys;
 use crate::locomotion_runner::{critic_config, LocomotionStages};
 use crate::training_stage::stage_failed;
@@ -113,10 +111,10 @@ impl LocomotionStages<'_> {
             result.eval_seconds = self.seconds("eval", &keys.evals[&method]);
             if method.alignment_loss().is_some() || (method == Method::BestOfN && c.perturbation != Perturbation::None) {
                 if behavior.is_none() {
-                    behavior = Some(checkpoint::load(&self.cache.path("behavior", &keys.behavior, "ckpt"), &self.device).map_err(|e| fail(e.to_string()))?);
+                    behavior = Some(self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(e.to_string()))?);
                 }
                 let behavior = behavior.as_ref().expect("loaded above");
-                let acted = acted_bdm(&self.cache, method, c, keys, Some(behavior), &self.device).map_err(fail)?;
+                let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
                 result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
             }
             methods.push(result);

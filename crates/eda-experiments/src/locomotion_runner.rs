@@ -17,7 +17,8 @@ use burn::tensor::Device;
 use eda_critic::IqlConfig;
 use eda_data::{locomotion_reward_scale, Transitions};
 use eda_envs::{LocomotionEnv, LocomotionTask};
-use eda_models::{BehaviorData, DpmSolver, DpmSolverConfig, VpSchedule};
+use eda_models::checkpoint::{self, Checkpointable};
+use eda_models::{BehaviorData, DpmSolver, DpmSolverConfig, ModelError, VpSchedule};
 
 use crate::artifact_cache::ArtifactCache;
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun};
@@ -89,6 +90,11 @@ impl<'a> LocomotionStages<'a> {
             Stage::Aligned(method) => self.aligned_stage(method, job),
             Stage::Eval(method) => self.eval_stage(method, job),
         }
+    }
+
+    /// A cached checkpoint, `<stage>-<key>.ckpt`, loaded onto `device`.
+    pub(crate) fn load<M: Checkpointable>(&self, stage: &str, key: &str, device: &Device) -> Result<M, ModelError> {
+        checkpoint::load(&self.cache.path(stage, key, "ckpt"), device)
     }
 
     /// The run's cached dataset.

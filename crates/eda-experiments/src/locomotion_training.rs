@@ -138,7 +138,7 @@ impl LocomotionStages<'_> {
             c.awr.steps,
             Box::new(move |checkpoint, on_step| {
                 let set = self.dataset(keys)?;
-                let critic: Iql = checkpoint::load(&self.cache.path("critic", &keys.critic, "ckpt"), &self.device).map_err(|e| e.to_string())?;
+                let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
                 let weights = advantage_weights(&critic, &set, &c.awr, &self.device).map_err(|e| e.to_string())?;
                 let config = DeterministicPolicyConfig { state_dim: set.meta().observation_dim, action_dim: set.meta().action_dim, hidden: c.hidden.clone(), action_box: Some((low.clone(), high.clone())) };
                 let policy = DeterministicPolicy::new(config, seed, &self.train_device).map_err(|e| e.to_string())?;
@@ -161,8 +161,8 @@ impl LocomotionStages<'_> {
         let rows = fraction_subset(set.len(), c.alignment_fraction, stage_seed(c.seed, "alignment_states")).map_err(|e| fail(&e))?;
         let s = set.meta().observation_dim;
         let states: Vec<f32> = rows.iter().flat_map(|&i| set.observations()[i * s..(i + 1) * s].iter().copied()).collect();
-        let behavior: Bdm = checkpoint::load(&self.cache.path("behavior", &keys.behavior, "ckpt"), &self.device).map_err(|e| fail(&e))?;
-        let critic: Iql = checkpoint::load(&self.cache.path("critic", &keys.critic, "ckpt"), &self.device).map_err(|e| fail(&e))?;
+        let behavior: Bdm = self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(&e))?;
+        let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| fail(&e))?;
         let solver = self.sampler(c).map_err(|e| fail(&e))?;
         self.log.line(format!("[{}] alignment set: {} states x K = {} candidates", run.id, rows.len(), c.k));
         let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "alignment_set"));
@@ -185,7 +185,7 @@ impl LocomotionStages<'_> {
             format!("{} {method}", c.dataset),
             config.steps,
             Box::new(move |checkpoint, on_step| {
-                let behavior: Bdm = checkpoint::load(&self.cache.path("behavior", &keys.behavior, "ckpt"), device).map_err(|e| e.to_string())?;
+                let behavior: Bdm = self.load("behavior", &keys.behavior, device).map_err(|e| e.to_string())?;
                 if c.finetune == Finetune::BehaviorCloning {
                     let set = self.dataset(keys)?;
                     let seed = stage_seed(c.seed, "behavior_cloning");
