@@ -36,6 +36,11 @@ impl ArtifactCache {
         self.root.join(format!("{stage}-{key}.{ext}"))
     }
 
+    /// The cache folder.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
     /// Creates the folder.
     pub fn create(&self) -> Result<(), ExperimentError> {
         std::fs::create_dir_all(&self.root).map_err(|e| ExperimentError::io(&self.root, e))

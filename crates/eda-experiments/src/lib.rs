@@ -2,12 +2,14 @@
 #![warn(missing_docs)]
 
 mod artifact_cache;
+mod artifact_lock;
 pub mod config;
 pub mod critic_job;
 mod error;
 pub mod figures;
 pub mod report;
 pub mod results_store;
+pub mod run_scope;
 #[cfg(feature = "mujoco")]
 pub mod locomotion_config;
 #[cfg(feature = "mujoco")]

@@ -42,9 +42,9 @@ impl LocomotionStages<'_> {
     pub(crate) fn eval_stage(&self, method: Method, Job { run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
         let (cache, log, device) = (&self.cache, self.log, &self.device);
         let path = cache.path("eval", &keys.evals[&method], "json");
-        if path.exists() {
+        let Some(_lock) = cache.claim("eval", &keys.evals[&method], &path, &run.id, log)? else {
             return Ok(());
-        }
+        };
         let c = &run.config;
         let (low, high) = &self.boxes[&c.dataset.task];
         let task = c.dataset.task;

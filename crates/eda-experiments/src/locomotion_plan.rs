@@ -3,8 +3,12 @@
 //! and at once. Each level lists its distinct artifacts (by stage and key) in the order of the
 //! runs that need them, the first run that needs one standing for all.
 
+use std::path::PathBuf;
+
+use crate::artifact_cache::ArtifactCache;
 use crate::locomotion_config::{LocomotionRun, Method};
 use crate::locomotion_keys::Keys;
+use crate::run_scope::{PlannedArtifact, PlannedLevel};
 use crate::worker_pool::distinct_by;
 
 /// What an artifact is.
@@ -53,6 +57,26 @@ pub(crate) struct Job<'a> {
     pub(crate) keys: &'a Keys,
 }
 
+/// The names of the five levels (what `eda run --stage` takes); `alignment-sets` holds AWR too.
+pub(crate) const LEVEL_NAMES: [&str; 5] = ["dataset", "models", "alignment-sets", "aligned", "eval"];
+
+impl Job<'_> {
+    /// The artifact's name in the cache, `<stage>-<key>`.
+    pub(crate) fn label(&self) -> String {
+        format!("{}-{}", self.stage.name(), self.key)
+    }
+
+    /// The file that marks the artifact as done: the data file of a data stage, the curve
+    /// (published after the checkpoint) of a training stage, the result of an evaluation.
+    pub(crate) fn done(&self, cache: &ArtifactCache) -> PathBuf {
+        let ext = match self.stage {
+            Stage::Dataset | Stage::AlignmentSet => "parquet",
+            _ => "json",
+        };
+        cache.path(self.stage.name(), self.key, ext)
+    }
+}
+
 /// The five levels of `runs`: datasets; models trained on the dataset (behavior BDM, critic,
 /// BC baselines); what needs the critic (AWR, alignment sets); aligned BDMs; evaluations.
 pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5] {
@@ -79,5 +103,17 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
             levels[4].push(job(Stage::Eval(method), &keys.evals[&method]));
         }
     }
-    levels.map(|level| distinct_by(&level, |job| format!("{}-{}", job.stage.name(), job.key)).into_iter().copied().collect())
+    levels.map(|level| distinct_by(&level, Job::label).into_iter().copied().collect())
+}
+
+/// [`levels`] as a plan: each artifact's label and the file that marks it as done.
+pub(crate) fn plan(runs: &[(LocomotionRun, Keys)], cache: &ArtifactCache) -> Vec<PlannedLevel> {
+    LEVEL_NAMES
+        .iter()
+        .zip(levels(runs))
+        .map(|(name, jobs)| PlannedLevel {
+            name: name.to_string(),
+            artifacts: jobs.iter().map(|job| PlannedArtifact { label: job.label(), run: job.run.id.clone(), done: job.done(cache) }).collect(),
+        })
+        .collect()
 }

@@ -23,8 +23,9 @@ use eda_models::{BehaviorData, DpmSolver, DpmSolverConfig, ModelError, VpSchedul
 use crate::artifact_cache::ArtifactCache;
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun};
 use crate::locomotion_keys::Keys;
-use crate::locomotion_plan::{levels, Job, Stage};
+use crate::locomotion_plan::{levels, plan, Job, Stage, LEVEL_NAMES};
 use crate::progress_log::Log;
+use crate::run_scope::{check_complete, PlannedLevel, RunScope};
 use crate::worker_pool::parallel;
 use crate::ExperimentError;
 
@@ -41,15 +42,37 @@ pub struct LocomotionOptions {
     pub workers: usize,
     /// The compute device.
     pub device: Device,
+    /// The part of the experiment to compute: all of it, one level (or one artifact of it), or
+    /// only the records from a complete cache.
+    pub scope: RunScope,
 }
 
-/// Runs every stage of `runs`; returns one record per run.
+fn keyed(runs: &[LocomotionRun]) -> Result<Vec<(LocomotionRun, Keys)>, ExperimentError> {
+    runs.iter().map(|r| Ok((r.clone(), Keys::of(&r.config)?))).collect()
+}
+
+/// The stage graph of `runs` as levels, with the cache at `cache` (the records are the report's).
+pub fn locomotion_plan(runs: &[LocomotionRun], cache: &std::path::Path) -> Result<Vec<PlannedLevel>, ExperimentError> {
+    Ok(plan(&keyed(runs)?, &ArtifactCache::at(cache.to_path_buf())))
+}
+
+/// Runs the stages of `runs` that `options.scope` asks for; returns one record per run (none
+/// for a level-scoped run).
 pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOptions, log: &Log) -> Result<Vec<LocomotionRecord>, ExperimentError> {
-    let runs: Vec<(LocomotionRun, Keys)> = runs.iter().map(|r| Ok((r.clone(), Keys::of(&r.config)?))).collect::<Result<_, ExperimentError>>()?;
+    let runs = keyed(runs)?;
     let stages = LocomotionStages::new(&runs, options, log)?;
+    let scope = &options.scope;
+    let planned = plan(&runs, &stages.cache);
+    scope.check(&planned)?;
+    if *scope == RunScope::Report {
+        check_complete(&planned)?;
+    }
     stages.cache.create()?;
-    for level in levels(&runs) {
-        parallel(&level, options.workers, |job| stages.compute(job))?;
+    for (name, level) in LEVEL_NAMES.iter().zip(levels(&runs)) {
+        parallel(scope.pick(name, &level)?, options.workers, |job| stages.compute(job))?;
+    }
+    if let RunScope::Level { .. } = scope {
+        return Ok(vec![]);
     }
     let records = stages.records(&runs, &options.out)?;
     stages.cache.write_manifest()?;

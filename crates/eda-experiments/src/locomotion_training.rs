@@ -65,9 +65,9 @@ impl LocomotionStages<'_> {
     pub(crate) fn dataset_stage(&self, Job { run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
         let c = &run.config;
         let path = self.cache.path("dataset", &keys.dataset, "parquet");
-        if path.exists() {
+        let Some(_lock) = self.cache.claim("dataset", &keys.dataset, &path, &run.id, self.log)? else {
             return Ok(());
-        }
+        };
         let start = Instant::now();
         self.log.line(format!("[{}] dataset: rolling out {} ({} transitions, seed {}) from {}", run.id, c.dataset, c.dataset_size, c.dataset_seed, c.snapshot_run().display()));
         let (set, card) = eda_envs::generate(c.dataset.task, c.dataset.recipe, &c.snapshot_run(), c.dataset_size, c.dataset_seed, &self.device).map_err(|e| stage_failed("dataset", &run.id, e))?;
@@ -152,9 +152,9 @@ impl LocomotionStages<'_> {
     pub(crate) fn alignment_set_stage(&self, Job { key, run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
         let c = &run.config;
         let path = self.cache.path("alignment_set", key, "parquet");
-        if path.exists() {
+        let Some(_lock) = self.cache.claim("alignment_set", key, &path, &run.id, self.log)? else {
             return Ok(());
-        }
+        };
         let start = Instant::now();
         let fail = |e: &dyn std::fmt::Display| stage_failed("alignment_set", &run.id, e);
         let set = self.dataset(keys).map_err(|e| fail(&e))?;

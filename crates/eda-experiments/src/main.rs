@@ -10,7 +10,8 @@ use clap::{Parser, Subcommand};
 use eda_experiments::config::LoadedExperiment;
 use eda_experiments::report::{write_report, ExperimentIndex};
 use eda_experiments::sweep::expand;
-use eda_experiments::toy_runner::{run_toy_experiment, RunOptions};
+use eda_experiments::run_scope::{plan_digest, RunScope};
+use eda_experiments::toy_runner::{run_toy_experiment, toy_plan, RunOptions};
 use eda_experiments::Log;
 use eda_experiments::ExperimentError;
 
@@ -105,10 +106,21 @@ struct RunArgs {
     /// Print the expanded runs and which stages are cached; run nothing.
     #[arg(long)]
     dry_run: bool,
-    /// Artifact cache of a locomotion experiment (default: runs/locomotion-cache, shared
-    /// by all of them, so an ablation reuses the behavior model and critic of the table).
+    /// Artifact cache [default: <out>/cache for a toy experiment; runs/locomotion-cache for a
+    /// locomotion one, shared by all of them, so an ablation reuses the table's models]. Several
+    /// processes, on one machine or many, may share one: each artifact is computed once.
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// Compute only this level of the stage graph (`eda slurm --dry-run` lists them), or
+    /// `report`: the records and the report from a complete cache.
+    #[arg(long)]
+    stage: Option<String>,
+    /// With --stage: only the level's artifact at this index (a Slurm array task's).
+    #[arg(long)]
+    index: Option<usize>,
+    /// Refuse to run unless the experiment's plan has this digest (what `eda slurm` submitted).
+    #[arg(long)]
+    plan: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -220,13 +232,13 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
 
 /// `eda run`: a toy experiment here, a locomotion one in [`run_locomotion`].
 fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
-    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache } = args;
     let start = Instant::now();
+    let scope = RunScope::from_args(args.stage.as_deref(), args.index).map_err(|why| ExperimentError::Config { file: "eda run".into(), key: "--stage".into(), why })?;
     #[cfg(feature = "mujoco")]
-    if eda_experiments::locomotion_config::is_locomotion(&config)? {
-        return run_locomotion(&config, out, results, cache, &seeds, &device, workers, dry_run);
+    if eda_experiments::locomotion_config::is_locomotion(&args.config)? {
+        return run_locomotion(args, scope);
     }
-    let _ = cache;
+    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, .. } = args;
     let experiment = LoadedExperiment::load(&config)?;
     let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
     let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
@@ -238,15 +250,23 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(name));
     let results = results.unwrap_or_else(|| PathBuf::from("results").join(name));
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let cache = cache.unwrap_or_else(|| out.join("cache"));
+    if let Some(expected) = plan {
+        check_plan(&config, &expected, &toy_plan(&runs, &out, &cache))?;
+    }
     let log = Log::default();
-    log.line(format!("{}: {} runs, cache {}, report {}", config.display(), runs.len(), out.display(), results.display()));
-    let options = RunOptions { out: out.clone(), workers, device, dry_run };
+    log.line(format!("{}: {} runs, cache {}, report {}", config.display(), runs.len(), cache.display(), results.display()));
+    let options = RunOptions { out: out.clone(), cache, scope: scope.clone(), workers, device, dry_run };
     let (records, counts) = run_toy_experiment(&runs, &options, &log)?;
     if dry_run {
         return Ok(());
     }
     for (stage, (computed, cached)) in &counts.stages {
         log.line(format!("stage {stage}: {computed} computed, {cached} cached"));
+    }
+    if let RunScope::Level { name, .. } = &scope {
+        log.line(format!("level {name} done in {:.1?}", start.elapsed()));
+        return Ok(());
     }
     let index = ExperimentIndex {
         name: name.clone(),
@@ -256,7 +276,9 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
         report: experiment.config.report.clone(),
     };
     index.save(&out)?;
-    eda_experiments::report::write_counts(&out, &counts)?;
+    if scope == RunScope::All {
+        eda_experiments::report::write_counts(&out, &counts)?;
+    }
     for path in write_report(&index, &records)? {
         log.line(format!("wrote {}", path.display()));
     }
@@ -373,24 +395,26 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
 }
 
 /// `eda run` on a locomotion experiment (a file with a `locomotion` section).
+/// `--plan`: errors unless `plan` (what the experiment reads as now) has the digest `expected`.
+fn check_plan(config: &std::path::Path, expected: &str, plan: &[eda_experiments::run_scope::PlannedLevel]) -> Result<(), ExperimentError> {
+    let digest = plan_digest(plan);
+    if digest == expected {
+        return Ok(());
+    }
+    let why = format!("the experiment's plan is {digest}, not the {expected} it was submitted with: the file (or a dataset it reads) changed since; plan and submit again (`eda slurm`)");
+    Err(ExperimentError::Config { file: config.to_path_buf(), key: "--plan".into(), why })
+}
+
 #[cfg(feature = "mujoco")]
-#[allow(clippy::too_many_arguments)]
-fn run_locomotion(
-    config: &std::path::Path,
-    out: Option<PathBuf>,
-    results: Option<PathBuf>,
-    cache: Option<PathBuf>,
-    seeds: &[u64],
-    device: &str,
-    workers: Option<usize>,
-    dry_run: bool,
-) -> Result<(), ExperimentError> {
+fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError> {
     use eda_experiments::locomotion_config::LocomotionExperiment;
     use eda_experiments::locomotion_report::{write_locomotion_report, LocomotionIndex};
-    use eda_experiments::locomotion_runner::{run_locomotion_experiment, LocomotionOptions};
+    use eda_experiments::locomotion_runner::{locomotion_plan, run_locomotion_experiment, LocomotionOptions};
+    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, .. } = args;
+    let config = config.as_path();
     let start = Instant::now();
-    let (experiment, runs) = LocomotionExperiment::load(config, (!seeds.is_empty()).then_some(seeds))?;
-    let device = eda_models::device_from_name(device).map_err(|e| ExperimentError::Config { file: config.to_path_buf(), key: "--device".into(), why: e.to_string() })?;
+    let (experiment, runs) = LocomotionExperiment::load(config, (!seeds.is_empty()).then_some(&seeds[..]))?;
+    let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config { file: config.to_path_buf(), key: "--device".into(), why: e.to_string() })?;
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&experiment.name));
     let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
@@ -403,7 +427,14 @@ fn run_locomotion(
         return Ok(());
     }
     let cache = cache.unwrap_or_else(|| PathBuf::from("runs").join("locomotion-cache"));
-    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), cache, workers, device }, &log)?;
+    if let Some(expected) = plan {
+        check_plan(config, &expected, &locomotion_plan(&runs, &cache)?)?;
+    }
+    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), cache, scope: scope.clone(), workers, device }, &log)?;
+    if let RunScope::Level { name, .. } = &scope {
+        log.line(format!("level {name} done in {:.1?}", start.elapsed()));
+        return Ok(());
+    }
     let index = LocomotionIndex { name: experiment.name.clone(), config_file: config.to_path_buf(), results, runs: records.iter().map(|r| r.id.clone()).collect(), ablation: experiment.ablation.clone() };
     index.save(&out)?;
     for path in write_locomotion_report(&index, &records)? {

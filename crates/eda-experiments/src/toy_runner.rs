@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_points, stage_key, write_json, write_points, ArtifactCache};
 use crate::progress_log::Log;
+use crate::run_scope::{check_complete, PlannedArtifact, PlannedLevel, RunScope};
 use crate::sweep::RunSpec;
 use crate::training_stage::{stage_failed, Curve, TrainingStage};
 use crate::worker_pool::{distinct_by, parallel};
@@ -81,8 +82,13 @@ pub struct RunRecord {
 /// How to run.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Cache and per-run records.
+    /// Per-run records.
     pub out: PathBuf,
+    /// The artifact cache (`out/cache` unless shared with other experiments or machines).
+    pub cache: PathBuf,
+    /// The part of the experiment to compute: all of it, one level (or one artifact), or only
+    /// the records from a complete cache.
+    pub scope: RunScope,
     /// Worker threads.
     pub workers: usize,
     /// The compute device.
@@ -120,23 +126,75 @@ struct ToyStages<'a> {
     train_device: Device,
 }
 
-/// Runs every stage of `runs`, caching under `options.out`; returns the records and counts.
+/// The toy stage graph's levels, in order; `metrics` also writes each run's record.
+const LEVELS: [&str; 4] = ["behavior", "aligned", "samples", "metrics"];
+
+/// The distinct artifacts of each level of `runs`.
+struct ToyLevels<'a> {
+    behavior: Vec<&'a Keyed>,
+    aligned: Vec<&'a Keyed>,
+    samples: Vec<SampleJob>,
+    metrics: &'a [Keyed],
+}
+
+impl<'a> ToyLevels<'a> {
+    fn of(runs: &'a [Keyed], cache: &ArtifactCache) -> Self {
+        Self { behavior: distinct(runs, |k| &k.behavior), aligned: distinct(runs, |k| &k.aligned), samples: sample_jobs(cache, runs), metrics: runs }
+    }
+
+    /// The levels as a plan: each artifact's label and the file that marks it as done.
+    fn plan(&self, cache: &ArtifactCache, out: &Path) -> Vec<PlannedLevel> {
+        let artifact = |stage: &str, key: &str, run: &str, done: PathBuf| PlannedArtifact { label: format!("{stage}-{key}"), run: run.into(), done };
+        let model = |stage: &str, key: &str, run: &str| artifact(stage, key, run, cache.path(stage, key, "json"));
+        let artifacts = [
+            self.behavior.iter().map(|(run, keys)| model("behavior", &keys.behavior, &run.id)).collect(),
+            self.aligned.iter().map(|(run, keys)| model("aligned", &keys.aligned, &run.id)).collect(),
+            self.samples.iter().map(|(key, _, run, _)| artifact("samples", key, run, cache.path("samples", key, "f32"))).collect(),
+            self.metrics.iter().map(|(run, keys)| artifact("metrics", &keys.metrics, &run.id, out.join("runs").join(&run.id).join("result.json"))).collect(),
+        ];
+        LEVELS.iter().zip(artifacts).map(|(name, artifacts)| PlannedLevel { name: name.to_string(), artifacts }).collect()
+    }
+}
+
+fn keyed(runs: &[RunSpec]) -> Vec<Keyed> {
+    runs.iter().map(|r| (r.clone(), RunKeys::of(&r.toy, r.dataset_digest.as_deref()))).collect()
+}
+
+/// The stage graph of `runs` as levels, with the cache at `cache` and the records under `out`.
+pub fn toy_plan(runs: &[RunSpec], out: &Path, cache: &Path) -> Vec<PlannedLevel> {
+    let runs = keyed(runs);
+    let cache = ArtifactCache::at(cache.to_path_buf());
+    ToyLevels::of(&runs, &cache).plan(&cache, out)
+}
+
+/// Runs the stages of `runs` that `options.scope` asks for; returns the records (none unless
+/// the scope reaches them) and how many artifacts each level computed and found cached.
 pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> Result<(Vec<RunRecord>, StageCounts), ExperimentError> {
-    let runs: Vec<Keyed> = runs.iter().map(|r| (r.clone(), RunKeys::of(&r.toy, r.dataset_digest.as_deref()))).collect();
-    let stages = ToyStages { cache: ArtifactCache::new(&options.out), log, options, train_device: options.device.clone().autodiff() };
+    let runs = keyed(runs);
+    let stages = ToyStages { cache: ArtifactCache::at(options.cache.clone()), log, options, train_device: options.device.clone().autodiff() };
     let mut counts = StageCounts::default();
     if options.dry_run {
         stages.print_plan(&runs);
         return Ok((vec![], counts));
     }
+    let levels = ToyLevels::of(&runs, &stages.cache);
+    let scope = &options.scope;
+    scope.check(&levels.plan(&stages.cache, &options.out))?;
+    if *scope == RunScope::Report {
+        check_complete(&levels.plan(&stages.cache, &options.out))?;
+    }
     stages.cache.create()?;
     let workers = options.workers;
-    counts.record("behavior", &parallel(&distinct(&runs, |k| &k.behavior), workers, |run| stages.behavior(run))?);
-    counts.record("align", &parallel(&distinct(&runs, |k| &k.aligned), workers, |run| stages.aligned(run))?);
-    counts.record("samples", &parallel(&sample_jobs(&stages.cache, &runs), workers, |job| stages.samples(job))?);
-    let (records, computed): (Vec<RunRecord>, Vec<bool>) = parallel(&runs, workers, |run| stages.metrics_and_record(run))?.into_iter().unzip();
+    counts.record("behavior", &parallel(scope.pick("behavior", &levels.behavior)?, workers, |run| stages.behavior(run))?);
+    counts.record("align", &parallel(scope.pick("aligned", &levels.aligned)?, workers, |run| stages.aligned(run))?);
+    counts.record("samples", &parallel(scope.pick("samples", &levels.samples)?, workers, |job| stages.samples(job))?);
+    // The report needs every run's record: reading them is the metrics level with all cached.
+    let records_of = if *scope == RunScope::Report { levels.metrics } else { scope.pick("metrics", levels.metrics)? };
+    let (records, computed): (Vec<RunRecord>, Vec<bool>) = parallel(records_of, workers, |run| stages.metrics_and_record(run))?.into_iter().unzip();
     counts.record("metrics", &computed);
-    stages.cache.write_manifest()?;
+    if matches!(scope, RunScope::All | RunScope::Report) {
+        stages.cache.write_manifest()?;
+    }
     Ok((records, counts))
 }
 
@@ -198,9 +256,9 @@ impl ToyStages<'_> {
     /// Stage 3: one model's samples; true if it sampled.
     fn samples(&self, (key, model_path, id, c): &SampleJob) -> Result<bool, ExperimentError> {
         let path = self.cache.path("samples", key, "f32");
-        if path.exists() {
+        let Some(_lock) = self.cache.claim("samples", key, &path, id, self.log)? else {
             return Ok(false);
-        }
+        };
         let start = Instant::now();
         let device = &self.options.device;
         let model: Bdm = checkpoint::load(model_path, device).map_err(|e| stage_failed("samples", id, e))?;
@@ -217,17 +275,19 @@ impl ToyStages<'_> {
         let metrics_path = cache.path("metrics", &keys.metrics, "json");
         let behavior_samples = cache.path("samples", &keys.behavior_samples, "f32");
         let aligned_samples = cache.path("samples", &keys.aligned_samples, "f32");
-        let cached = metrics_path.exists();
-        let result: ToyResult = if cached {
-            read_json(&metrics_path)?
-        } else {
-            let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
-            let b = read_points(&behavior_samples, c.eval_samples)?;
-            let a = read_points(&aligned_samples, c.eval_samples)?;
-            let result = ToyResult::measure(c, &reference, &b, &a);
-            write_json(&metrics_path, &result)?;
-            result
+        let computed = match cache.claim("metrics", &keys.metrics, &metrics_path, &run.id, self.log)? {
+            None => false,
+            Some(_lock) => {
+                let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
+                let b = read_points(&behavior_samples, c.eval_samples)?;
+                let a = read_points(&aligned_samples, c.eval_samples)?;
+                write_json(&metrics_path, &ToyResult::measure(c, &reference, &b, &a))?;
+                self.log.line(format!("[{}] metrics: measured -> {}", run.id, metrics_path.display()));
+                true
+            }
         };
+        // Read back even when just written: JSON round-trips f64 bit for bit (`float_roundtrip`).
+        let result: ToyResult = read_json(&metrics_path)?;
         let record = RunRecord {
             id: run.id.clone(),
             config: c.clone(),
@@ -242,7 +302,7 @@ impl ToyStages<'_> {
         let run_dir = self.options.out.join("runs").join(&run.id);
         std::fs::create_dir_all(&run_dir).map_err(|e| ExperimentError::io(&run_dir, e))?;
         write_json(&run_dir.join("result.json"), &record)?;
-        Ok((record, !cached))
+        Ok((record, computed))
     }
 }
 

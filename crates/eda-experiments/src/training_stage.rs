@@ -86,10 +86,11 @@ impl TrainingStage<'_> {
     ) -> Result<bool, ExperimentError> {
         let done = self.cache.path(self.name, self.key, "json");
         let model_path = self.cache.path(self.name, self.key, "ckpt");
-        if done.exists() && model_path.exists() {
+        // The curve (`done`) is published after the checkpoint: it marks the stage as done.
+        let Some(_lock) = self.cache.claim(self.name, self.key, &done, self.run, self.log)? else {
             self.log.line(format!("[{}] {}: cached {}", self.run, self.name, model_path.display()));
             return Ok(false);
-        }
+        };
         let bar = self.log.bar(label, steps);
         // The curve so far travels with the in-stage state, so that a resumed stage's curve
         // is the uninterrupted one: states are saved on window boundaries, the curve at every
