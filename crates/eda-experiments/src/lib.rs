@@ -29,6 +29,7 @@ mod locomotion_training;
 #[cfg(feature = "mujoco")]
 pub mod sac_job;
 pub mod progress_log;
+pub mod slurm;
 pub mod sweep;
 pub mod toy_runner;
 pub mod training_stage;

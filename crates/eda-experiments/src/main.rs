@@ -75,6 +75,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Run an experiment as Slurm job arrays on a shared cache, one array per level of its
+    /// stage graph (array task i computes the level's artifact i), then a report job; or show
+    /// how far a submitted run is (`eda slurm status RUN`).
+    Slurm(SlurmArgs),
     /// Print the speed table of models, critic and alignment (one run, this machine).
     Bench {
         /// Compute device: flex (default), or vulkan/ndarray where built with that feature; a
@@ -121,6 +125,57 @@ struct RunArgs {
     /// Refuse to run unless the experiment's plan has this digest (what `eda slurm` submitted).
     #[arg(long)]
     plan: Option<String>,
+}
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SlurmArgs {
+    #[command(subcommand)]
+    command: Option<SlurmCommand>,
+    /// The experiment file (YAML), as for `eda run`.
+    config: Option<PathBuf>,
+    /// Records, scripts (slurm/) and task logs (slurm/logs/) [default: runs/<name>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Report folder [default: results/<name>].
+    #[arg(long)]
+    results: Option<PathBuf>,
+    /// The artifact cache, on a filesystem every node shares [default: as `eda run`'s].
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// Replace the file's seeds (repeat for several).
+    #[arg(long = "seed")]
+    seeds: Vec<u64>,
+    /// Compute device of the tasks: flex (default), or vulkan with a Vulkan build (GPU partitions).
+    #[arg(long, default_value = "flex")]
+    device: String,
+    /// Slurm partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit of each task (Slurm's formats, e.g. 2:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Cores per task (also its worker threads).
+    #[arg(long, default_value_t = 1)]
+    cpus_per_task: usize,
+    /// GPUs per task (--gpus).
+    #[arg(long)]
+    gpus: Option<String>,
+    /// At most this many tasks of one level at once.
+    #[arg(long)]
+    max_parallel: Option<usize>,
+    /// Print the scripts and the array sizes; write and submit nothing.
+    #[arg(long)]
+    dry_run: bool,
+}
+
+#[derive(Subcommand)]
+enum SlurmCommand {
+    /// Per level: artifacts done, running, pending, failed (with their logs) and not run.
+    Status {
+        /// The run folder (the `--out` of `eda slurm`).
+        run: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -226,8 +281,76 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             let config = eda_experiments::sac_job::load_sac_config(config.as_deref())?;
             eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
         }
+        Command::Slurm(args) => slurm(args),
         Command::Bench { device } => bench(&device),
     }
+}
+
+/// The defaults of `eda run` for an experiment: its name, the records, report and cache
+/// folders, and its stage graph as a plan.
+fn experiment_plan(
+    config: &std::path::Path,
+    out: Option<PathBuf>,
+    results: Option<PathBuf>,
+    cache: Option<PathBuf>,
+    seeds: &[u64],
+) -> Result<(String, PathBuf, PathBuf, PathBuf, Vec<eda_experiments::run_scope::PlannedLevel>), ExperimentError> {
+    let seeds = (!seeds.is_empty()).then_some(seeds);
+    #[cfg(feature = "mujoco")]
+    if eda_experiments::locomotion_config::is_locomotion(config)? {
+        let (experiment, runs) = eda_experiments::locomotion_config::LocomotionExperiment::load(config, seeds)?;
+        let cache = cache.unwrap_or_else(|| PathBuf::from("runs").join("locomotion-cache"));
+        let plan = eda_experiments::locomotion_runner::locomotion_plan(&runs, &cache)?;
+        let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&experiment.name));
+        let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
+        return Ok((experiment.name, out, results, cache, plan));
+    }
+    let experiment = LoadedExperiment::load(config)?;
+    let runs = expand(&experiment, seeds)?;
+    let name = experiment.config.name;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    let results = results.unwrap_or_else(|| PathBuf::from("results").join(&name));
+    let cache = cache.unwrap_or_else(|| out.join("cache"));
+    let plan = toy_plan(&runs, &out, &cache);
+    Ok((name, out, results, cache, plan))
+}
+
+/// `eda slurm`: plans, writes and submits the job arrays; `eda slurm status`.
+fn slurm(args: SlurmArgs) -> Result<(), ExperimentError> {
+    use eda_experiments::slurm::{status, EdaCommand, SlurmResources, Submission};
+    if let Some(SlurmCommand::Status { run }) = args.command {
+        print!("{}", status(&run)?);
+        return Ok(());
+    }
+    let Some(config) = args.config else {
+        return Err(ExperimentError::Config { file: "eda slurm".into(), key: "CONFIG".into(), why: "name an experiment file (or `status RUN`)".into() });
+    };
+    let absolute = |p: &std::path::Path| std::path::absolute(p).map_err(|e| ExperimentError::io(p, e));
+    // The tasks re-read the experiment as `eda run` does, with every default made explicit.
+    let (name, out, results, cache, _) = experiment_plan(&config, args.out, args.results, args.cache, &args.seeds)?;
+    let (config, out, results, cache) = (absolute(&config)?, absolute(&out)?, absolute(&results)?, absolute(&cache)?);
+    let (.., levels) = experiment_plan(&config, Some(out.clone()), Some(results.clone()), Some(cache.clone()), &args.seeds)?;
+    let program = std::env::current_exe().map_err(|e| ExperimentError::io(std::path::Path::new("eda"), e))?;
+    let workdir = absolute(std::path::Path::new("."))?;
+    let command = EdaCommand { program, workdir, config, out, results, cache, device: args.device, seeds: args.seeds };
+    let resources = SlurmResources { partition: args.partition, time: args.time, cpus_per_task: args.cpus_per_task.max(1), gpus: args.gpus, max_parallel: args.max_parallel };
+    let mut submission = Submission::plan(&levels, command, resources, &name);
+    for job in &submission.jobs {
+        let size = job.level.as_ref().map_or(String::from("one job"), |l| format!("array of {} (of {} artifacts)", job.indices.len(), l.artifacts.len()));
+        eprintln!("{}: {size} -> {}", job.name, job.script.display());
+    }
+    if args.dry_run {
+        for job in &submission.jobs {
+            println!("# ---- {}\n{}", job.script.display(), submission.script(job));
+        }
+        return Ok(());
+    }
+    submission.write()?;
+    submission.submit()?;
+    let ids: Vec<String> = submission.jobs.iter().map(|j| format!("{} {}", j.name, j.job_id.as_deref().unwrap_or("?"))).collect();
+    eprintln!("submitted: {}", ids.join(", "));
+    eprintln!("progress: eda slurm status {}", submission.command.out.display());
+    Ok(())
 }
 
 /// `eda run`: a toy experiment here, a locomotion one in [`run_locomotion`].
