@@ -325,13 +325,11 @@ fn slurm(args: SlurmArgs) -> Result<(), ExperimentError> {
     let Some(config) = args.config else {
         return Err(ExperimentError::Config { file: "eda slurm".into(), key: "CONFIG".into(), why: "name an experiment file (or `status RUN`)".into() });
     };
-    let absolute = |p: &std::path::Path| std::path::absolute(p).map_err(|e| ExperimentError::io(p, e));
-    // The tasks re-read the experiment as `eda run` does, with every default made explicit.
-    let (name, out, results, cache, _) = experiment_plan(&config, args.out, args.results, args.cache, &args.seeds)?;
-    let (config, out, results, cache) = (absolute(&config)?, absolute(&out)?, absolute(&results)?, absolute(&cache)?);
-    let (.., levels) = experiment_plan(&config, Some(out.clone()), Some(results.clone()), Some(cache.clone()), &args.seeds)?;
+    // The tasks run in this folder and re-read the experiment as `eda run` does, with every
+    // default made explicit and every path as given (the report names the config file).
+    let (name, out, results, cache, levels) = experiment_plan(&config, args.out, args.results, args.cache, &args.seeds)?;
     let program = std::env::current_exe().map_err(|e| ExperimentError::io(std::path::Path::new("eda"), e))?;
-    let workdir = absolute(std::path::Path::new("."))?;
+    let workdir = std::env::current_dir().map_err(|e| ExperimentError::io(std::path::Path::new("."), e))?;
     let command = EdaCommand { program, workdir, config, out, results, cache, device: args.device, seeds: args.seeds };
     let resources = SlurmResources { partition: args.partition, time: args.time, cpus_per_task: args.cpus_per_task.max(1), gpus: args.gpus, max_parallel: args.max_parallel };
     let mut submission = Submission::plan(&levels, command, resources, &name);
@@ -349,7 +347,7 @@ fn slurm(args: SlurmArgs) -> Result<(), ExperimentError> {
     submission.submit()?;
     let ids: Vec<String> = submission.jobs.iter().map(|j| format!("{} {}", j.name, j.job_id.as_deref().unwrap_or("?"))).collect();
     eprintln!("submitted: {}", ids.join(", "));
-    eprintln!("progress: eda slurm status {}", submission.command.out.display());
+    eprintln!("progress: eda slurm status {}", submission.command.workdir.join(&submission.command.out).display());
     Ok(())
 }
 

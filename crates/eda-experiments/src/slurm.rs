@@ -39,7 +39,8 @@ pub struct SlurmResources {
 pub struct EdaCommand {
     /// The `eda` binary (on the filesystem the nodes share).
     pub program: PathBuf,
-    /// The folder the jobs run in (the one `eda slurm` ran in).
+    /// The folder the jobs run in (the one `eda slurm` ran in); the other paths are as the
+    /// user gave them, relative to it or absolute.
     pub workdir: PathBuf,
     /// The experiment file.
     pub config: PathBuf,
@@ -102,7 +103,7 @@ pub struct SubmittedLevel {
 }
 
 impl SubmittedLevel {
-    /// The log of array task `index` (of the report job, for `None`).
+    /// The log of array task `index` (of the report job, for `None`); `out` absolute.
     pub fn log(&self, out: &Path, index: Option<usize>) -> PathBuf {
         let logs = out.join("slurm").join("logs");
         match index {
@@ -168,7 +169,7 @@ impl Submission {
     /// The sbatch script of `job`.
     pub fn script(&self, job: &SubmittedLevel) -> String {
         let r = &self.resources;
-        let out = &self.command.out;
+        let out = &self.command.workdir.join(&self.command.out);
         let mut s = String::from("#!/bin/bash\n");
         let what = match &job.level {
             Some(level) => format!("level `{}`: array task i computes artifact i of {} ({} submitted)", job.name, level.artifacts.len(), job.indices.len()),
@@ -334,7 +335,8 @@ pub fn status(out: &Path) -> Result<String, ExperimentError> {
     let submission: Submission = read_json(&path)?;
     let names: Vec<&str> = submission.jobs.iter().map(|j| j.job_name.as_str()).collect();
     let slurm = slurm_states(&names);
-    let out = &submission.command.out;
+    let workdir = &submission.command.workdir;
+    let out = &workdir.join(&submission.command.out);
     let mut text = format!("{} (plan {}), cache {}\n", submission.command.config.display(), submission.plan, submission.command.cache.display());
     for job in &submission.jobs {
         let id = job.job_id.as_deref().unwrap_or("not submitted");
@@ -343,7 +345,7 @@ pub fn status(out: &Path) -> Result<String, ExperimentError> {
                 .artifacts
                 .iter()
                 .enumerate()
-                .map(|(i, a)| (format!("{} (index {i}, run {})", a.label, a.run), state_of(a.is_done(), slurm.get(&(job.job_name.clone(), Some(i))), &job.log(out, Some(i)))))
+                .map(|(i, a)| (format!("{} (index {i}, run {})", a.label, a.run), state_of(workdir.join(&a.done).exists(), slurm.get(&(job.job_name.clone(), Some(i))), &job.log(out, Some(i)))))
                 .collect(),
             None => {
                 let log = job.log(out, None);
