@@ -66,7 +66,8 @@ impl ArtifactCache {
             Err(std::fs::TryLockError::WouldBlock) => {
                 let mut current = String::new();
                 let _ = file.read_to_string(&mut current);
-                log.line(format!("[{run}] {stage}: waiting for {} ({}), computed by another process", done.display(), current.trim()));
+                let holder = if current.trim().is_empty() { "just claimed" } else { current.trim() };
+                log.line(format!("[{run}] {stage}: waiting for {}, computed by another process ({holder})", done.display()));
                 file.lock().map_err(io)?;
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
