@@ -42,7 +42,7 @@ fn iql_outputs(iql: &Iql) -> Vec<f32> {
 fn scratch(name: &str) -> TrainingCheckpoint {
     let dir = std::env::temp_dir().join(format!("eda-critic-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    TrainingCheckpoint { path: dir.join("state.partial"), every: 10 }
+    TrainingCheckpoint { path: dir.join("state.partial"), every: 10, stop: None }
 }
 
 /// Runs `train` until it is killed at step 23, then again to the end.

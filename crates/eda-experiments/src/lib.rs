@@ -31,6 +31,7 @@ pub mod sac_job;
 pub mod progress_log;
 pub mod slurm;
 pub mod sweep;
+pub mod termination;
 pub mod toy_runner;
 pub mod training_stage;
 mod worker_pool;

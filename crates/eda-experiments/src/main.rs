@@ -653,6 +653,7 @@ fn inspect_alignment_set(set: &eda_align::AlignmentSet, alpha: f64) -> String {
 }
 
 fn main() -> ExitCode {
+    eda_experiments::termination::install();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, write_json, write_seconds, ArtifactCache};
 use crate::progress_log::Log;
+use crate::termination;
 use crate::ExperimentError;
 
 /// A training curve: the mean loss over each window of `every` steps.
@@ -121,7 +122,8 @@ impl TrainingStage<'_> {
         // In-stage state every ~10 % of the steps (a whole number of curve windows): a kill
         // loses at most that much work.
         let every = ((steps / 10) / curve_every * curve_every).max(curve_every);
-        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every };
+        // A SIGTERM (a Slurm time limit or preemption) stops at a window boundary, state saved.
+        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every, stop: termination::stop_request(curve_every) };
         train(&checkpoint, &mut on_step, &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
         bar.finish_and_clear();
         if let Some(e) = curve_error {

@@ -1,7 +1,8 @@
 //! Several `eda run` processes on one cache (issue 27), without Slurm: each artifact is computed
 //! at most once among them, the cache they leave equals a single process's byte for byte, and a
 //! process killed while it holds an artifact's lock does not block the one waiting for it (the
-//! kernel releases the lock; the next holder records who held it and resumes its state).
+//! kernel releases the lock; the next holder records who held it and resumes its state), and a
+//! SIGTERM saves the stage's state for the rerun that a requeued Slurm task is.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -89,7 +90,7 @@ fn wait_for(log: &Path, what: &str, child: &mut Child) {
 }
 
 #[test]
-fn processes_sharing_a_cache_compute_each_artifact_once_and_survive_a_killed_holder() {
+fn processes_sharing_a_cache_compute_each_artifact_once_and_survive_a_killed_or_stopped_holder() {
     let dir = scratch("shared-cache");
     let config = dir.join("shared.yaml");
     std::fs::write(&config, CONFIG).unwrap();
@@ -140,4 +141,21 @@ fn processes_sharing_a_cache_compute_each_artifact_once_and_survive_a_killed_hol
     assert!(recovered.contains(&format!("pid={holder_pid} ")), "recovered.log names the killed holder: {recovered}");
     assert!(killed_at.elapsed() < Duration::from_secs(120), "the waiter took {:?} after the kill", killed_at.elapsed());
     assert_same_cache(&killed.join("cache"), &single.join("cache"));
+
+    // SIGTERM (Slurm's time limit, preemption, scancel): the stage saves its state and the
+    // process exits; a rerun (a requeued task) continues from it to the same bytes.
+    let stopped = dir.join("stopped");
+    let (log_1, log_2) = (dir.join("stopped-1.log"), dir.join("stopped-2.log"));
+    let mut run = start(&config, &stopped, &log_1);
+    wait_for(&log_1, "behavior: step", &mut run);
+    let signalled = Instant::now();
+    assert!(Command::new("kill").args(["-TERM", &run.id().to_string()]).status().unwrap().success());
+    let status = run.wait().unwrap();
+    let log = std::fs::read_to_string(&log_1).unwrap();
+    assert!(!status.success() && log.contains("stopped on request after step"), "SIGTERM did not stop the stage with its state saved ({status}): {log}");
+    assert!(signalled.elapsed() < Duration::from_secs(10), "stopping took {:?}", signalled.elapsed());
+    let states = std::fs::read_dir(stopped.join("cache")).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().ends_with(".partial")).count();
+    assert!(states > 0, "no in-stage state saved");
+    finish(start(&config, &stopped, &log_2), &log_2);
+    assert_same_cache(&stopped.join("cache"), &single.join("cache"));
 }

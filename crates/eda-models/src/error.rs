@@ -39,6 +39,14 @@ pub enum ModelError {
         /// Why it cannot be used.
         why: String,
     },
+    /// A training loop stopped on request, its state saved.
+    #[error("stopped on request after step {step}; the state is saved in {path}, and a rerun continues from it")]
+    Stopped {
+        /// The steps done.
+        step: usize,
+        /// The saved state.
+        path: PathBuf,
+    },
     /// A loss or output became NaN or infinite.
     #[error("non-finite value in {what}")]
     NonFinite {

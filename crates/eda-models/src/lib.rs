@@ -52,4 +52,4 @@ pub use pretrain::{pretrain, BehaviorData, BehaviorModel, LearningRateDecay, Pre
 pub use schedule::VpSchedule;
 pub use target_ema::soft_update;
 pub use twin_q::TwinQ;
-pub use training_state::{load_training_state, save_training_state, TrainingCheckpoint, TrainingState};
+pub use training_state::{load_training_state, save_training_state, StopRequest, TrainingCheckpoint, TrainingState};

@@ -7,6 +7,7 @@
 //! checkpoint ([`crate::checkpoint::encode`]) and Adam's burnpack bytes.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use burn::tensor::Device;
 use rand_chacha::ChaCha8Rng;
@@ -20,12 +21,26 @@ const MAGIC: &[u8; 8] = b"EDATRAIN";
 const VERSION: u32 = 1;
 
 /// Where and how often a training loop saves its state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct TrainingCheckpoint {
     /// The state file; removed when the loop finishes.
     pub path: PathBuf,
     /// Save after every `every` steps.
     pub every: usize,
+    /// A request to stop early (a SIGTERM before a time limit, say): once it is set, the loop
+    /// saves its state at its next multiple of `granularity` steps and ends with
+    /// [`ModelError::Stopped`]; a rerun continues from that state.
+    pub stop: Option<StopRequest>,
+}
+
+/// See [`TrainingCheckpoint::stop`].
+#[derive(Debug, Clone, Copy)]
+pub struct StopRequest {
+    /// Set when the loop should stop (a signal handler's flag lives for the whole process).
+    pub flag: &'static AtomicBool,
+    /// Stop only after a multiple of this many steps (a caller's logging window, so a
+    /// resumed curve is the uninterrupted one).
+    pub granularity: usize,
 }
 
 impl TrainingCheckpoint {
@@ -36,9 +51,15 @@ impl TrainingCheckpoint {
 
     /// Called after `done` of `total` steps: saves every `every` steps, never after the last one
     /// (the stage's own artifact supersedes it).
+    /// On a stop request, saves at the next multiple of its granularity and returns
+    /// [`ModelError::Stopped`].
     pub fn save_if_due<M: Checkpointable>(&self, done: usize, total: usize, model: &M, adam: &Adam, rng: &ChaCha8Rng) -> Result<(), ModelError> {
-        if self.every > 0 && done % self.every == 0 && done < total {
+        let stop = self.stop.is_some_and(|s| s.flag.load(Ordering::SeqCst) && done % s.granularity.max(1) == 0);
+        if (stop || (self.every > 0 && done % self.every == 0)) && done < total {
             save_training_state(&self.path, model, adam, done, rng)?;
+        }
+        if stop && done < total {
+            return Err(ModelError::Stopped { step: done, path: self.path.clone() });
         }
         Ok(())
     }

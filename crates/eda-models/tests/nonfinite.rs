@@ -27,7 +27,7 @@ fn a_diverging_run_stops_with_an_error_and_keeps_its_last_good_state() {
     let config = PretrainConfig { steps: 200, batch_size: 64, learning_rate: 1e30, decay: LearningRateDecay::Constant };
     let dir = std::env::temp_dir().join(format!("eda-nonfinite-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let checkpoint = TrainingCheckpoint { path: dir.join("state.partial"), every: 1 };
+    let checkpoint = TrainingCheckpoint { path: dir.join("state.partial"), every: 1, stop: None };
     let mut steps = 0;
     let error = pretrain(model, data, &config, 0, &device, Some(&checkpoint), |_, _| steps += 1).err().expect("the run must diverge").to_string();
     eprintln!("stopped after {steps} good steps: {error}");

@@ -31,7 +31,7 @@ fn resuming_from_a_saved_state_reproduces_the_uninterrupted_weights() {
     // A run killed at step 23: the last state saved is the one after step 20.
     let dir = std::env::temp_dir().join(format!("eda-resume-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let checkpoint = TrainingCheckpoint { path: dir.join("state.partial"), every: 10 };
+    let checkpoint = TrainingCheckpoint { path: dir.join("state.partial"), every: 10, stop: None };
     let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         pretrain(fresh(), data, &config, 7, &device, Some(&checkpoint), |step, _| assert!(step < 23, "killed")).ok();
     }));

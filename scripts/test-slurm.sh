@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The Slurm tests of issue 27, against a real single-node Slurm (scripts/local-slurm.sh) that
+# this script starts in a temporary folder and stops again, however it ends. Part of the README's
+# test command (scripts/test.sh runs it last); runs alone too. Needs root (or sudo) for the
+# daemons, and the eda binary of the release build (built here when missing).
+#
+# 1. A toy sweep (2 tasks x 2 betas, tiny budget) through `eda slurm` leaves the cache and the
+#    report of a local `eda run --workers 2`, byte for byte; the wall times of both are printed.
+# 2. A task that fails (a corrupted behavior checkpoint, read by the aligned level) stops the
+#    levels after it, and `eda slurm status` names the failed artifacts and their logs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$(pwd)
+target=${CARGO_TARGET_DIR:-$repo/target}
+cargo build --release --workspace --features eda-envs/mujoco --quiet
+eda="$target/release/eda"
+
+work=$(mktemp -d /tmp/eda-test-slurm.XXXXXX)
+cleanup() {
+    bash "$repo/scripts/local-slurm.sh" stop "$work/slurm" || true
+    rm -rf "$work"
+}
+trap cleanup EXIT
+eval "$(bash scripts/local-slurm.sh start "$work/slurm")"
+export SLURM_CONF
+
+cd "$work"
+cat > sweep.yaml <<'EOF'
+name: slurm-smoke
+tasks: [moons, 8gaussians]
+seeds: [0]
+toy:
+  dataset_size: 3000
+  net: {action_dim: 2, state_dim: 0, action_width: 16, hidden: 48, blocks: 1, expansion: 2, dropout: 0.0}
+  pretrain: {steps: 1000, batch_size: 128, learning_rate: 0.003, decay: linear}
+  alignment_groups: 200
+  k: 8
+  align: {alpha: 1.0, learning_rate: 0.0003, batch_states: 16, steps: 200}
+  sampler: {order: 3, steps: 10, spacing: log_snr}
+  eval_samples: 1000
+  reference_size: 5000
+sweep:
+  align.beta: [0.3, 1.0]
+report: {toy_grid: true, ablation: align.beta}
+EOF
+
+fail() { echo "test-slurm: FAILED: $*" >&2; exit 1; }
+now() { date +%s.%N; }
+# Waits until no job of this test is queued or running (at most 5 minutes).
+drain() {
+    for _ in $(seq 1500); do
+        [ -z "$(squeue -h)" ] && return 0
+        sleep 0.2
+    done
+    squeue >&2
+    fail "jobs still queued after 5 minutes"
+}
+# Every file of a folder as "name checksum", wall times, locks and temporary files aside.
+listing() { (cd "$1" && find . -type f ! -name '*.seconds' ! -path './.*' ! -name '.*' | sort | xargs -r sha256sum); }
+
+echo "test-slurm: local eda run --workers 2" >&2
+start=$(now)
+"$eda" run sweep.yaml --out local --results local-report --workers 2 2>local.log || { cat local.log >&2; fail "the local run"; }
+local_seconds=$(echo "$(now) - $start" | bc)
+
+echo "test-slurm: eda slurm --max-parallel 2" >&2
+start=$(now)
+"$eda" slurm sweep.yaml --out sl --results sl-report --max-parallel 2
+drain
+slurm_seconds=$(echo "$(now) - $start" | bc)
+"$eda" slurm status sl | tee status.txt
+grep -q "^report .* 1 done" status.txt || fail "the report job did not finish (logs in sl/slurm/logs)"
+diff <(listing local/cache) <(listing sl/cache) || fail "the Slurm run's cache differs from the local run's"
+diff <(listing local-report) <(listing sl-report) || fail "the Slurm run's report differs from the local run's"
+tasks=$(find sl/slurm/logs -name '*.log' | wc -l)
+start=$(now)
+"$eda" run sweep.yaml --out sl --results sl-report --stage behavior --index 0 2>/dev/null
+task_seconds=$(echo "$(now) - $start" | bc)
+printf 'test-slurm: toy sweep: cache and report byte-identical; local --workers 2 %.1f s, Slurm (%d jobs and array tasks, 2 at once) %.1f s; an eda task with its artifact cached %.2f s\n' \
+    "$local_seconds" "$tasks" "$slurm_seconds" "$task_seconds" >&2
+
+echo "test-slurm: a failing task stops the levels after it" >&2
+"$eda" run sweep.yaml --out broken --results broken-report --stage behavior 2>/dev/null
+victim=$(ls broken/cache/behavior-*.ckpt | head -1)
+head -c 100 "$victim" > "$victim.cut" && mv "$victim.cut" "$victim"
+"$eda" slurm sweep.yaml --out broken --results broken-report --max-parallel 2
+drain
+"$eda" slurm status broken | tee status.txt
+grep -q "^aligned .* 2 failed" status.txt || fail "status does not count the two aligned tasks on the corrupted model as failed"
+grep -q "failed: aligned-.*log .*broken/slurm/logs/aligned-[0-9].log: error:" status.txt || fail "status does not name a failed artifact with its log and error"
+grep -q "^samples .* 0 done" status.txt || fail "a level after the failure ran"
+[ ! -e broken-report/table.md ] || fail "the report was written after a failed level"
+echo "test-slurm: passed" >&2
