@@ -8,6 +8,9 @@
 #    report of a local `eda run --workers 2`, byte for byte; the wall times of both are printed.
 # 2. A task that fails (a corrupted behavior checkpoint, read by the aligned level) stops the
 #    levels after it, and `eda slurm status` names the failed artifacts and their logs.
+# 3. One locomotion row (hopper-medium-replay, 3 seeds x 10 methods, at a tiny budget) through
+#    `eda slurm` leaves the cache of a local run byte for byte, and its report but for the wall
+#    times (the table's wall-time line, summary.csv's train_seconds and eval_seconds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$(pwd)
@@ -21,7 +24,9 @@ cleanup() {
     rm -rf "$work"
 }
 trap cleanup EXIT
-eval "$(bash scripts/local-slurm.sh start "$work/slurm")"
+# Assigned first: a failed start stops the script here (`eval "$(...)"` would hide it).
+exports=$(bash scripts/local-slurm.sh start "$work/slurm")
+eval "$exports"
 export SLURM_CONF
 
 cd "$work"
@@ -90,4 +95,42 @@ grep -q "^aligned .* 2 failed" status.txt || fail "status does not count the two
 grep -q "failed: aligned-.*log .*broken/slurm/logs/aligned-[0-9].log: error:" status.txt || fail "status does not name a failed artifact with its log and error"
 grep -q "^samples .* 0 done" status.txt || fail "a level after the failure ran"
 [ ! -e broken-report/table.md ] || fail "the report was written after a failed level"
+echo "test-slurm: one locomotion row" >&2
+cat > row.yaml <<EOF
+name: slurm-hopper-medium-replay
+datasets: [hopper-medium-replay]
+seeds: [0, 1, 2]
+locomotion:
+  snapshot_root: $repo/snapshots/sac
+  dataset_size: 20000
+  net: {action_width: 16, state_width: 16, hidden: 64, blocks: 2, expansion: 2}
+  pretrain: {steps: 300, batch_size: 128}
+  hidden: [64, 64]
+  critic: {steps: 500, batch_size: 128}
+  awr: {steps: 200, batch_size: 128}
+  alignment_fraction: 0.02
+  align: {steps: 40, batch_states: 16, beta: 0.2}
+  sampler: {steps: 8}
+  episodes: 3
+EOF
+start=$(now)
+"$eda" run row.yaml --out row-local --results row-local-report --cache row-local-cache --workers 2 2>row-local.log || { cat row-local.log >&2; fail "the local locomotion run"; }
+row_local_seconds=$(echo "$(now) - $start" | bc)
+start=$(now)
+"$eda" slurm row.yaml --out row-sl --results row-sl-report --cache row-sl-cache --max-parallel 2
+drain
+row_slurm_seconds=$(echo "$(now) - $start" | bc)
+"$eda" slurm status row-sl | tee status.txt
+grep -q "^report .* 1 done" status.txt || fail "the locomotion report job did not finish (logs in row-sl/slurm/logs)"
+diff <(listing row-local-cache) <(listing row-sl-cache) || fail "the Slurm locomotion cache differs from the local run's"
+# The report without its wall times, which differ between any two runs.
+timeless() {
+    grep -v '^Wall time' "$1/table.md"
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i ~ /_seconds$/) drop[i] = 1 }
+             { line = ""; for (i = 1; i <= NF; i++) if (!drop[i]) line = line $i ","; print line }' "$1/summary.csv"
+}
+diff <(timeless row-local-report) <(timeless row-sl-report) || fail "the Slurm locomotion report differs from the local run's"
+tasks=$(find row-sl/slurm/logs -name '*.log' | wc -l)
+printf 'test-slurm: locomotion row: cache byte-identical, report identical but for wall times; local --workers 2 %.1f s, Slurm (%d jobs and array tasks, 2 at once) %.1f s\n' \
+    "$row_local_seconds" "$tasks" "$row_slurm_seconds" >&2
 echo "test-slurm: passed" >&2

@@ -124,6 +124,9 @@ impl TrainingStage<'_> {
         let every = ((steps / 10) / curve_every * curve_every).max(curve_every);
         // A SIGTERM (a Slurm time limit or preemption) stops at a window boundary, state saved.
         let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every, stop: termination::stop_request(curve_every) };
+        if checkpoint.path.exists() {
+            self.log.line(format!("[{}] {}: continuing from the saved state {}", self.run, self.name, checkpoint.path.display()));
+        }
         train(&checkpoint, &mut on_step, &model_path).map_err(|e| stage_failed(self.name, self.run, e))?;
         bar.finish_and_clear();
         if let Some(e) = curve_error {
