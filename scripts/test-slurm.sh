@@ -30,24 +30,7 @@ eval "$exports"
 export SLURM_CONF
 
 cd "$work"
-cat > sweep.yaml <<'EOF'
-name: slurm-smoke
-tasks: [moons, 8gaussians]
-seeds: [0]
-toy:
-  dataset_size: 3000
-  net: {action_dim: 2, state_dim: 0, action_width: 16, hidden: 48, blocks: 1, expansion: 2, dropout: 0.0}
-  pretrain: {steps: 1000, batch_size: 128, learning_rate: 0.003, decay: linear}
-  alignment_groups: 200
-  k: 8
-  align: {alpha: 1.0, learning_rate: 0.0003, batch_states: 16, steps: 200}
-  sampler: {order: 3, steps: 10, spacing: log_snr}
-  eval_samples: 1000
-  reference_size: 5000
-sweep:
-  align.beta: [0.3, 1.0]
-report: {toy_grid: true, ablation: align.beta}
-EOF
+cp "$repo/crates/eda-experiments/tests/fixtures/tiny-sweep.yaml" sweep.yaml
 
 fail() { echo "test-slurm: FAILED: $*" >&2; exit 1; }
 now() { date +%s.%N; }
@@ -83,6 +66,15 @@ start=$(now)
 task_seconds=$(echo "$(now) - $start" | bc)
 printf 'test-slurm: toy sweep: cache and report byte-identical; local --workers 2 %.1f s, Slurm (%d jobs and array tasks, 2 at once) %.1f s; an eda task with its artifact cached %.2f s\n' \
     "$local_seconds" "$tasks" "$slurm_seconds" "$task_seconds" >&2
+
+# A task refuses another plan than the one submitted (the file changed since).
+if "$eda" run sweep.yaml --out sl --results sl-report --plan 0000000000000000 --stage behavior --index 0 2>plan.log; then
+    fail "a task ran under another plan"
+fi
+grep -q "not the 0000000000000000 it was submitted with" plan.log || fail "the plan error does not say what changed: $(cat plan.log)"
+# `eda report` works on the cache the report job completed.
+"$eda" report sl 2>/dev/null
+diff <(listing local-report) <(listing sl-report) || fail "eda report after the Slurm run changed the report"
 
 echo "test-slurm: a failing task stops the levels after it" >&2
 "$eda" run sweep.yaml --out broken --results broken-report --stage behavior 2>/dev/null

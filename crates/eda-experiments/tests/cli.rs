@@ -320,8 +320,9 @@ fn the_same_config_and_seed_give_bit_identical_artifacts() {
         assert!(output.status.success(), "{}", stderr(&output));
     }
     let files = |out: &str| {
-        // Wall times (`.seconds`) are the one thing that differs between two runs.
-        let mut names: Vec<String> = std::fs::read_dir(dir.join(out).join("cache")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| !n.ends_with(".seconds")).collect();
+        // Wall times (`.seconds`) are the one thing that differs between two runs; dot-names
+        // are temporary files and the folder of the artifacts' locks.
+        let mut names: Vec<String> = std::fs::read_dir(dir.join(out).join("cache")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| !n.ends_with(".seconds") && !n.starts_with('.')).collect();
         names.sort();
         names
     };

@@ -12,24 +12,7 @@ use std::time::{Duration, Instant};
 mod common;
 use common::scratch;
 
-const CONFIG: &str = r#"
-name: shared
-tasks: [moons, 8gaussians]
-seeds: [0]
-toy:
-  dataset_size: 3000
-  net: {action_dim: 2, state_dim: 0, action_width: 16, hidden: 48, blocks: 1, expansion: 2, dropout: 0.0}
-  pretrain: {steps: 1500, batch_size: 128, learning_rate: 0.003, decay: linear}
-  alignment_groups: 200
-  k: 8
-  align: {alpha: 1.0, learning_rate: 0.0003, batch_states: 16, steps: 200}
-  sampler: {order: 3, steps: 10, spacing: log_snr}
-  eval_samples: 1000
-  reference_size: 5000
-sweep:
-  align.beta: [0.3, 1.0]
-report: {toy_grid: false, ablation: align.beta}
-"#;
+const CONFIG: &str = include_str!("fixtures/tiny-sweep.yaml");
 
 /// `eda run` on `out` with one worker, its log (stderr) in `log`.
 fn start(config: &Path, out: &Path, log: &Path) -> Child {
