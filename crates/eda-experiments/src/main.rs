@@ -515,7 +515,6 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
     Ok(())
 }
 
-/// `eda run` on a locomotion experiment (a file with a `locomotion` section).
 /// `--plan`: errors unless `plan` (what the experiment reads as now) has the digest `expected`.
 fn check_plan(config: &std::path::Path, expected: &str, plan: &[eda_experiments::run_scope::PlannedLevel]) -> Result<(), ExperimentError> {
     let digest = plan_digest(plan);
@@ -526,6 +525,7 @@ fn check_plan(config: &std::path::Path, expected: &str, plan: &[eda_experiments:
     Err(ExperimentError::Config { file: config.to_path_buf(), key: "--plan".into(), why })
 }
 
+/// `eda run` on a locomotion experiment (a file with a `locomotion` section).
 #[cfg(feature = "mujoco")]
 fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError> {
     use eda_experiments::locomotion_config::LocomotionExperiment;
