@@ -28,6 +28,8 @@ pub mod locomotion_runner;
 mod locomotion_training;
 #[cfg(feature = "mujoco")]
 pub mod sac_job;
+#[cfg(feature = "mujoco")]
+pub mod stage_benchmark;
 pub mod progress_log;
 pub mod slurm;
 pub mod sweep;

@@ -92,7 +92,7 @@ pub(crate) struct LocomotionStages<'a> {
 }
 
 impl<'a> LocomotionStages<'a> {
-    fn new(runs: &[(LocomotionRun, Keys)], options: &LocomotionOptions, log: &'a Log) -> Result<Self, ExperimentError> {
+    pub(crate) fn new(runs: &[(LocomotionRun, Keys)], options: &LocomotionOptions, log: &'a Log) -> Result<Self, ExperimentError> {
         let mut boxes = BTreeMap::new();
         for (run, _) in runs {
             if let std::collections::btree_map::Entry::Vacant(entry) = boxes.entry(run.config.dataset.task) {
@@ -104,7 +104,7 @@ impl<'a> LocomotionStages<'a> {
     }
 
     /// Computes one artifact, unless it is cached.
-    fn compute(&self, job: &Job<'_>) -> Result<(), ExperimentError> {
+    pub(crate) fn compute(&self, job: &Job<'_>) -> Result<(), ExperimentError> {
         match job.stage {
             Stage::Dataset => self.dataset_stage(job),
             Stage::Behavior | Stage::Critic | Stage::Baseline(_) => self.dataset_model_stage(job),

@@ -85,6 +85,14 @@ enum Command {
         /// non-Flex device also reports its numerical agreement with Flex.
         #[arg(long, default_value = "flex")]
         device: String,
+        /// Instead: time a locomotion experiment's behavior and critic stages as its run does
+        /// (the stage code on a synthetic dataset of its size; alone, and two at once), beside
+        /// the benchmark rows of the same updates.
+        #[arg(long, value_name = "CONFIG")]
+        stages: Option<PathBuf>,
+        /// With --stages: steps per stage.
+        #[arg(long, default_value_t = 1000)]
+        steps: usize,
     },
 }
 
@@ -282,7 +290,8 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
         }
         Command::Slurm(args) => slurm(args),
-        Command::Bench { device } => bench(&device),
+        Command::Bench { device, stages: None, .. } => bench(&device),
+        Command::Bench { device, stages: Some(config), steps } => stage_bench(&config, steps, &device),
     }
 }
 
@@ -513,6 +522,22 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
         println!("| {} | {:.3} | {rate} |", row.name, row.seconds);
     }
     Ok(())
+}
+
+/// `eda bench --stages CONFIG`.
+fn stage_bench(config: &std::path::Path, steps: usize, device: &str) -> Result<(), ExperimentError> {
+    #[cfg(feature = "mujoco")]
+    {
+        let device = eda_models::device_from_name(device).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+        let (_, runs) = eda_experiments::locomotion_config::LocomotionExperiment::load(config, None)?;
+        print!("{}", eda_experiments::stage_benchmark::stage_table(&runs, steps, &device, &Log::default())?);
+        Ok(())
+    }
+    #[cfg(not(feature = "mujoco"))]
+    {
+        let _ = (config, steps, device);
+        Err(ExperimentError::Config { file: "--stages".into(), key: "--stages".into(), why: "locomotion experiments need the mujoco feature".into() })
+    }
 }
 
 /// `--plan`: errors unless `plan` (what the experiment reads as now) has the digest `expected`.
