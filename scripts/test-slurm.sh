@@ -34,6 +34,7 @@ cp "$repo/crates/eda-experiments/tests/fixtures/tiny-sweep.yaml" sweep.yaml
 
 fail() { echo "test-slurm: FAILED: $*" >&2; exit 1; }
 now() { date +%s.%N; }
+since() { awk -v start="$1" -v end="$(now)" 'BEGIN { print end - start }'; }
 # Waits until no job of this test is queued or running (at most 5 minutes).
 drain() {
     for _ in $(seq 1500); do
@@ -49,13 +50,13 @@ listing() { (cd "$1" && find . -type f ! -name '*.seconds' ! -path './.*' ! -nam
 echo "test-slurm: local eda run --workers 2" >&2
 start=$(now)
 "$eda" run sweep.yaml --out local --results local-report --workers 2 2>local.log || { cat local.log >&2; fail "the local run"; }
-local_seconds=$(echo "$(now) - $start" | bc)
+local_seconds=$(since "$start")
 
 echo "test-slurm: eda slurm --max-parallel 2" >&2
 start=$(now)
 "$eda" slurm sweep.yaml --out sl --results sl-report --max-parallel 2
 drain
-slurm_seconds=$(echo "$(now) - $start" | bc)
+slurm_seconds=$(since "$start")
 "$eda" slurm status sl | tee status.txt
 grep -q "^report .* 1 done" status.txt || fail "the report job did not finish (logs in sl/slurm/logs)"
 diff <(listing local/cache) <(listing sl/cache) || fail "the Slurm run's cache differs from the local run's"
@@ -63,7 +64,7 @@ diff <(listing local-report) <(listing sl-report) || fail "the Slurm run's repor
 tasks=$(find sl/slurm/logs -name '*.log' | wc -l)
 start=$(now)
 "$eda" run sweep.yaml --out sl --results sl-report --stage behavior --index 0 2>/dev/null
-task_seconds=$(echo "$(now) - $start" | bc)
+task_seconds=$(since "$start")
 printf 'test-slurm: toy sweep: cache and report byte-identical; local --workers 2 %.1f s, Slurm (%d jobs and array tasks, 2 at once) %.1f s; an eda task with its artifact cached %.2f s\n' \
     "$local_seconds" "$tasks" "$slurm_seconds" "$task_seconds" >&2
 
@@ -107,11 +108,11 @@ locomotion:
 EOF
 start=$(now)
 "$eda" run row.yaml --out row-local --results row-local-report --cache row-local-cache --workers 2 2>row-local.log || { cat row-local.log >&2; fail "the local locomotion run"; }
-row_local_seconds=$(echo "$(now) - $start" | bc)
+row_local_seconds=$(since "$start")
 start=$(now)
 "$eda" slurm row.yaml --out row-sl --results row-sl-report --cache row-sl-cache --max-parallel 2
 drain
-row_slurm_seconds=$(echo "$(now) - $start" | bc)
+row_slurm_seconds=$(since "$start")
 "$eda" slurm status row-sl | tee status.txt
 grep -q "^report .* 1 done" status.txt || fail "the locomotion report job did not finish (logs in row-sl/slurm/logs)"
 diff <(listing row-local-cache) <(listing row-sl-cache) || fail "the Slurm locomotion cache differs from the local run's"
