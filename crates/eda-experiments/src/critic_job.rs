@@ -81,7 +81,7 @@ pub fn run_critic_job(data: &Path, job: &CriticJob, seed: u64, out: &Path, devic
     let train_device = device.clone().autodiff();
     let net = IqlNetConfig { state_dim: meta.observation_dim, action_dim: meta.action_dim, hidden: job.hidden.clone() };
     let iql = Iql::new(net, seed, &train_device).map_err(|e| ExperimentError::Stage { stage: "critic".into(), why: e.to_string() })?;
-    let checkpoint = TrainingCheckpoint { path: out.join("critic.partial"), every: job.checkpoint_every, stop: termination::stop_request(1) };
+    let checkpoint = TrainingCheckpoint { path: out.join("critic.partial"), every: job.checkpoint_every, stop: Some(termination::stop_request(1)) };
 
     let bar = ProgressBar::new(job.iql.steps as u64);
     bar.set_style(ProgressStyle::with_template("{prefix:>8} [{bar:30}] {pos}/{len} {per_sec} ETA {eta} {msg}").expect("a valid template").progress_chars("=> "));

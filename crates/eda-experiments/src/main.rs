@@ -295,6 +295,16 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
     }
 }
 
+/// `--out` and `--results` of experiment `name`, by default `runs/<name>` and `results/<name>`.
+fn run_folders(name: &str, out: Option<PathBuf>, results: Option<PathBuf>) -> (PathBuf, PathBuf) {
+    (out.unwrap_or_else(|| PathBuf::from("runs").join(name)), results.unwrap_or_else(|| PathBuf::from("results").join(name)))
+}
+
+/// The locomotion experiments' shared cache by default: an ablation reuses the table's models.
+fn locomotion_cache() -> PathBuf {
+    PathBuf::from("runs").join("locomotion-cache")
+}
+
 /// The defaults of `eda run` for an experiment: its name, the records, report and cache
 /// folders, and its stage graph as a plan.
 fn experiment_plan(
@@ -308,17 +318,15 @@ fn experiment_plan(
     #[cfg(feature = "mujoco")]
     if eda_experiments::locomotion_config::is_locomotion(config)? {
         let (experiment, runs) = eda_experiments::locomotion_config::LocomotionExperiment::load(config, seeds)?;
-        let cache = cache.unwrap_or_else(|| PathBuf::from("runs").join("locomotion-cache"));
+        let (out, results) = run_folders(&experiment.name, out, results);
+        let cache = cache.unwrap_or_else(locomotion_cache);
         let plan = eda_experiments::locomotion_runner::locomotion_plan(&runs, &cache)?;
-        let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&experiment.name));
-        let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
         return Ok((experiment.name, out, results, cache, plan));
     }
     let experiment = LoadedExperiment::load(config)?;
     let runs = expand(&experiment, seeds)?;
     let name = experiment.config.name;
-    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&name));
-    let results = results.unwrap_or_else(|| PathBuf::from("results").join(&name));
+    let (out, results) = run_folders(&name, out, results);
     let cache = cache.unwrap_or_else(|| out.join("cache"));
     let plan = toy_plan(&runs, &out, &cache);
     Ok((name, out, results, cache, plan))
@@ -377,8 +385,7 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
         why: e.to_string(),
     })?;
     let name = &experiment.config.name;
-    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(name));
-    let results = results.unwrap_or_else(|| PathBuf::from("results").join(name));
+    let (out, results) = run_folders(name, out, results);
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let cache = cache.unwrap_or_else(|| out.join("cache"));
     if let Some(expected) = plan {
@@ -561,8 +568,7 @@ fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError>
     let start = Instant::now();
     let (experiment, runs) = LocomotionExperiment::load(config, (!seeds.is_empty()).then_some(&seeds[..]))?;
     let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config { file: config.to_path_buf(), key: "--device".into(), why: e.to_string() })?;
-    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&experiment.name));
-    let results = results.unwrap_or_else(|| PathBuf::from("results").join(&experiment.name));
+    let (out, results) = run_folders(&experiment.name, out, results);
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let log = Log::default();
     log.line(format!("{}: {} locomotion runs, records {}, report {}", config.display(), runs.len(), out.display(), results.display()));
@@ -572,7 +578,7 @@ fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError>
         }
         return Ok(());
     }
-    let cache = cache.unwrap_or_else(|| PathBuf::from("runs").join("locomotion-cache"));
+    let cache = cache.unwrap_or_else(locomotion_cache);
     if let Some(expected) = plan {
         check_plan(config, &expected, &locomotion_plan(&runs, &cache)?)?;
     }

@@ -28,6 +28,6 @@ pub fn install() {
 
 /// The stop request training loops honour, at multiples of `granularity` steps (never set
 /// unless [`install`] was called: a library user keeps SIGTERM's default).
-pub fn stop_request(granularity: usize) -> Option<StopRequest> {
-    Some(StopRequest { flag: &TERMINATE, granularity })
+pub fn stop_request(granularity: usize) -> StopRequest {
+    StopRequest { flag: &TERMINATE, granularity }
 }

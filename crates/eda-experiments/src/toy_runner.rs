@@ -179,9 +179,10 @@ pub fn run_toy_experiment(runs: &[RunSpec], options: &RunOptions, log: &Log) -> 
     }
     let levels = ToyLevels::of(&runs, &stages.cache);
     let scope = &options.scope;
-    scope.check(&levels.plan(&stages.cache, &options.out))?;
+    let planned = levels.plan(&stages.cache, &options.out);
+    scope.check(&planned)?;
     if *scope == RunScope::Report {
-        check_complete(&levels.plan(&stages.cache, &options.out))?;
+        check_complete(&planned)?;
     }
     stages.cache.create()?;
     let workers = options.workers;

@@ -123,7 +123,7 @@ impl TrainingStage<'_> {
         // loses at most that much work.
         let every = ((steps / 10) / curve_every * curve_every).max(curve_every);
         // A SIGTERM (a Slurm time limit or preemption) stops at a window boundary, state saved.
-        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every, stop: termination::stop_request(curve_every) };
+        let checkpoint = TrainingCheckpoint { path: self.cache.path(self.name, self.key, "partial"), every, stop: Some(termination::stop_request(curve_every)) };
         if checkpoint.path.exists() {
             self.log.line(format!("[{}] {}: continuing from the saved state {}", self.run, self.name, checkpoint.path.display()));
         }
