@@ -43,10 +43,21 @@ pub struct AlignConfig {
     /// that configs and cache keys written before it existed stay as they were.
     #[serde(skip_serializing_if = "is_full_range")]
     pub max_time: f64,
+    /// The weight `lambda` of the anchor (R1, docs/robust-alignment.md): `lambda` times
+    /// `E || x0_pi - x0_mu ||^2`, the two models' predictions of the clean action from the
+    /// batch's noised candidates, is added to the loss, so that pi's field moves only as far as
+    /// the labels pay for. 0 is the paper's recipe; left out of the serialised config when 0,
+    /// so that earlier cache keys stay as they were.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub anchor: f64,
 }
 
 fn is_full_range(max_time: &f64) -> bool {
     *max_time == 1.0
+}
+
+fn is_zero(weight: &f64) -> bool {
+    *weight == 0.0
 }
 
 impl Default for AlignConfig {
@@ -61,6 +72,7 @@ impl Default for AlignConfig {
             batch_states: 256,
             steps: 20_000,
             max_time: 1.0,
+            anchor: 0.0,
         }
     }
 }
@@ -87,6 +99,9 @@ impl AlignConfig {
         }
         if self.steps == 0 {
             return fail("steps", "must be at least 1");
+        }
+        if !(self.anchor.is_finite() && self.anchor >= 0.0) {
+            return fail("anchor", "must be a number >= 0");
         }
         if !(self.max_time > T_MIN && self.max_time <= 1.0) {
             return fail("max_time", "must be in (0.001, 1]");
@@ -183,9 +198,23 @@ impl Aligner {
         implicit_logits(energy(&self.policy), f_mu, self.config.beta)
     }
 
-    /// The configured loss on a batch.
+    /// The configured loss on a batch, with the score anchor (R1) when its weight is not 0.
     pub fn loss(&self, batch: &CandidateBatch) -> Tensor<1> {
-        (self.config.loss_fn())(self.logits(batch), batch.values.clone())
+        self.objective(batch, &self.config.loss_fn())
+    }
+
+    /// `loss(logits, values)`, plus `anchor * E || x0_pi - x0_mu ||^2` (R1) when the anchor
+    /// is on. The anchored form takes f and its action-gradient from one pass per model.
+    fn objective(&self, batch: &CandidateBatch, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Tensor<1> {
+        if self.config.anchor == 0.0 {
+            return loss(self.logits(batch), batch.values.clone());
+        }
+        let [b, k] = batch.values.dims();
+        let n = &batch.noised;
+        let (f_pi, grad_pi) = self.policy.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
+        let (f_mu, grad_mu) = self.behavior.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
+        let logits = implicit_logits(f_pi.reshape([b, k]), f_mu.reshape([b, k]).detach(), self.config.beta);
+        loss(logits, batch.values.clone()) + score_anchor(grad_pi, grad_mu.detach(), n.sigma.clone()) * self.config.anchor
     }
 
     /// One Adam step of `pi` on the configured loss, at step index `step` (for the
@@ -199,12 +228,24 @@ impl Aligner {
     /// aligned with (docs/extending.md).
     pub fn step_with(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Result<f64, AlignError> {
         self.adam.set_learning_rate(self.config.learning_rate_at(step));
-        let loss = loss(self.logits(batch), batch.values.clone());
+        let loss = self.objective(batch, loss);
         let policy = self.policy.clone();
         let (policy, value) = self.adam.step(policy, loss)?;
         self.policy = policy;
         Ok(value)
     }
+}
+
+/// (R1) `E || x0_pi - x0_mu ||^2`, summed over action dimensions and averaged over the rows,
+/// where `x0 = (a_t - sigma_t eps) / alpha_t` is a model's prediction of the clean action (what
+/// DPM-Solver++ integrates) and `eps = -sigma_t grad f` (M3): `x0_pi - x0_mu =
+/// (sigma_t^2 / alpha_t) (grad f_pi - grad f_mu)`, with `alpha_t^2 = 1 - sigma_t^2` (VP). In
+/// eps units the weight is `sigma_t^2 / alpha_t^2`: the tilt's own move shrinks as `alpha_t /
+/// sigma_t` (eda_align::score_move), so the anchor holds every time to the same share of it.
+pub fn score_anchor(grad_pi: Tensor<2>, grad_mu: Tensor<2>, sigma: Tensor<2>) -> Tensor<1> {
+    let variance = sigma.square();
+    let alpha = (-variance.clone() + 1.0).sqrt();
+    ((grad_pi - grad_mu) * (variance / alpha)).square().sum_dim(1).mean()
 }
 
 /// Aligns a copy of `behavior` on `set` for `config.steps` steps (states shuffled per epoch);

@@ -101,6 +101,8 @@ impl LocomotionStages<'_> {
             train_seconds: 0.0,
             eval_seconds: 0.0,
             parameter_move: None,
+            score_move: Vec::new(),
+            outside_box: None,
         };
         // Times beside the artifact (filled into the record), so that the artifact is deterministic.
         write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;

@@ -1,16 +1,20 @@
 //! The record stage of a locomotion run: what `out/runs/<id>/result.json` holds, assembled
 //! from the cached evaluations, the dataset card and the wall times beside the artifacts, with
-//! each EDA model's parameter move from the behavior BDM.
+//! each EDA model's parameter move from the behavior BDM, its score-field move per diffusion
+//! time (`eda_align::score_move`) and the share of its sampled actions outside the action box.
 
 use std::collections::BTreeMap;
 
 use eda_critic::IqlConfig;
-use eda_models::{parameter_move, Bdm, MoveSize};
+use eda_align::{score_move, AlignmentSet, ScoreMoveBin};
+use eda_models::{parameter_move, Bdm, DpmSolver, DpmSolverConfig, MoveSize, VpSchedule};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, write_json};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
-use crate::locomotion_keys::Keys;
+use crate::locomotion_keys::{aligned_config, Keys};
 use crate::locomotion_runner::{critic_config, LocomotionStages};
 use crate::training_stage::stage_failed;
 use crate::ExperimentError;
@@ -32,6 +36,15 @@ pub struct MethodResult {
     /// best-of-n under a perturbation); filled into the record, not the cached evaluation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parameter_move: Option<MoveSize>,
+    /// EDA methods: the score field's move from the behavior BDM against the tilt's, per
+    /// diffusion-time bin, on the alignment set's states; filled into the record.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub score_move: Vec<ScoreMoveBin>,
+    /// Best-of-n and EDA methods: the share of actions the sampler draws (unclipped, one per
+    /// state on the alignment set's states) with a component outside the action box, i.e.
+    /// what the final clip changes; filled into the record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outside_box: Option<f64>,
 }
 
 impl MethodResult {
@@ -60,7 +73,28 @@ pub struct LocomotionRecord {
     pub methods: Vec<MethodResult>,
 }
 
+/// Time bins of the score move.
+const SCORE_MOVE_BINS: usize = 5;
+/// Alignment-set states the record's diagnostics are measured on (evenly spaced).
+const DIAGNOSTIC_STATES: usize = 256;
+
 impl LocomotionStages<'_> {
+    /// The share of `model`'s unclipped samples (one per state, on `DIAGNOSTIC_STATES` of the
+    /// alignment set's states) with a component outside the task's action box.
+    fn outside_box(&self, model: &Bdm, c: &LocomotionConfig, set: &AlignmentSet) -> Result<f64, String> {
+        let (low, high) = &self.boxes[&c.dataset.task];
+        let solver = DpmSolver::new(DpmSolverConfig { clip: None, ..c.sampler.clone() }, VpSchedule::default()).map_err(|e| e.to_string())?;
+        let n = set.len().min(DIAGNOSTIC_STATES);
+        let rows: Vec<usize> = (0..n).map(|i| i * set.len() / n).collect();
+        let states = eda_data::gather_rows(&set.states, set.state_dim, &rows);
+        let states = burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(states, [n, set.state_dim]), &self.device);
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "outside_box"));
+        let actions = solver.sample(model, Some(states), n, 1, &mut rng, &self.device).map_err(|e| e.to_string())?;
+        let actions: Vec<f32> = actions.into_data().try_into_vec::<f32>().map_err(|e| format!("{e:?}"))?;
+        let outside = actions.chunks_exact(low.len()).filter(|a| a.iter().zip(low.iter().zip(high)).any(|(x, (lo, hi))| x < lo || x > hi)).count();
+        Ok(outside as f64 / n as f64)
+    }
+
     /// Every run's record, written to `out/runs/<id>/result.json`.
     pub(crate) fn records(&self, runs: &[(LocomotionRun, Keys)], out: &std::path::Path) -> Result<Vec<LocomotionRecord>, ExperimentError> {
         let mut records = Vec::new();
@@ -102,8 +136,9 @@ impl LocomotionStages<'_> {
         let c = &run.config;
         let fail = |e| stage_failed("record", &run.id, e);
         let mut methods = Vec::new();
-        // The behavior BDM, loaded once per run for the parameter moves of its methods.
+        // The behavior BDM and the alignment set, loaded once per run for the moves.
         let mut behavior: Option<Bdm> = None;
+        let mut set: Option<AlignmentSet> = None;
         for &method in &c.methods {
             let mut result: MethodResult = read_json(&self.cache.path("eval", &keys.evals[&method], "json"))?;
             // Best-of-n acts with the shared behavior model: no training of its own.
@@ -116,6 +151,22 @@ impl LocomotionStages<'_> {
                 let behavior = behavior.as_ref().expect("loaded above");
                 let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
                 result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
+            }
+            if method.alignment_loss().is_some() || method == Method::BestOfN {
+                if behavior.is_none() {
+                    behavior = Some(self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(e.to_string()))?);
+                }
+                if set.is_none() {
+                    set = Some(AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| fail(e.to_string()))?);
+                }
+                let (behavior, set) = (behavior.as_ref().expect("loaded above"), set.as_ref().expect("read above"));
+                let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
+                result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
+                if method.alignment_loss().is_some() {
+                    let align = aligned_config(c, method);
+                    result.score_move = score_move(&acted, behavior, set, align.alpha, align.beta, SCORE_MOVE_BINS, DIAGNOSTIC_STATES, c.seed, &self.device)
+                        .map_err(|e| fail(e.to_string()))?;
+                }
             }
             methods.push(result);
         }

@@ -226,14 +226,15 @@ fn parameter_moves(records: &[LocomotionRecord]) -> Vec<(String, Vec<String>)> {
 }
 
 fn write_summary_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
-    let mut csv = String::from("run,dataset,seed,setting,method,score_mean,score_std,return_mean,episodes,train_seconds,eval_seconds,move_rms,move_max\n");
+    let mut csv = String::from("run,dataset,seed,setting,method,score_mean,score_std,return_mean,episodes,train_seconds,eval_seconds,move_rms,move_max,outside_box\n");
     for r in records {
         for m in &r.methods {
             let (mean, std) = mean_std(&m.scores);
             let (ret, _) = mean_std(&m.returns);
             let (move_rms, move_max) = m.parameter_move.map(|d| (format!("{:.3e}", d.rms), format!("{:.3e}", d.max_abs))).unwrap_or_default();
+            let outside_box = m.outside_box.map(|f| format!("{f:.4}")).unwrap_or_default();
             csv += &format!(
-                "{},{},{},{},{},{mean:.3},{std:.3},{ret:.2},{},{:.1},{:.1},{move_rms},{move_max}\n",
+                "{},{},{},{},{},{mean:.3},{std:.3},{ret:.2},{},{:.1},{:.1},{move_rms},{move_max},{outside_box}\n",
                 r.id,
                 r.config.dataset,
                 r.config.seed,
@@ -243,6 +244,32 @@ fn write_summary_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), Ex
                 m.train_seconds,
                 m.eval_seconds
             );
+        }
+    }
+    write_atomic(path, csv.as_bytes())
+}
+
+/// `score_move.csv`: per run, EDA method and diffusion-time bin, the score field's move from
+/// the behavior BDM, the tilt's own move and what is left (`eda_align::ScoreMoveBin`).
+fn write_score_move_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
+    let mut csv = String::from("run,dataset,seed,setting,method,t_low,t_high,moved,target,error\n");
+    for r in records {
+        for m in &r.methods {
+            for b in &m.score_move {
+                csv += &format!(
+                    "{},{},{},{},{},{:.3},{:.3},{:.4e},{:.4e},{:.4e}\n",
+                    r.id,
+                    r.config.dataset,
+                    r.config.seed,
+                    setting(r, None),
+                    m.method,
+                    b.t_low,
+                    b.t_high,
+                    b.moved,
+                    b.target,
+                    b.error
+                );
+            }
         }
     }
     write_atomic(path, csv.as_bytes())
@@ -289,6 +316,11 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
     let summary = folder.join("summary.csv");
     write_summary_csv(records, &summary)?;
     let mut written = vec![table, summary];
+    if records.iter().any(|r| r.methods.iter().any(|m| !m.score_move.is_empty())) {
+        let score_moves = folder.join("score_move.csv");
+        write_score_move_csv(records, &score_moves)?;
+        written.push(score_moves);
+    }
     if let Some(axis) = &index.ablation {
         let stem = format!("ablation_{}", axis.replace('.', "_"));
         write_panels(folder, &stem, &format!("Normalised score over {axis} (mean ± std over seeds)"), axis, &ablation_panels(records, axis))?;
@@ -303,7 +335,7 @@ mod tests {
 
     fn record(seed: u64, k: u64, score: f64) -> LocomotionRecord {
         let config = crate::locomotion_config::LocomotionConfig { seed, k: k as usize, ..Default::default() };
-        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0, parameter_move: None };
+        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0, parameter_move: None, score_move: Vec::new(), outside_box: None };
         let swept = BTreeMap::from([("k".to_string(), serde_yaml::Value::from(k))]);
         LocomotionRecord { id: format!("s{seed}-k{k}"), config, swept, dataset_rows: 1, dataset_score: 50.0, shared_seconds: BTreeMap::new(), methods: vec![result] }
     }

@@ -1,0 +1,13 @@
+# Issue 25's mechanism on the hopper-medium-replay row: the paper's recipe (the table's
+# alignment) and the score anchor (R1, docs/robust-alignment.md) after 15 and 1500 steps.
+# Each EDA record carries its score-field move per diffusion-time bin next to the tilt's own
+# (score_move.csv) and the share of unclipped samples outside the action box (summary.csv).
+include: ../table.yaml
+name: locomotion-cpu-recipe-hopper-medium-replay-score-move
+datasets: [hopper-medium-replay]
+locomotion:
+  methods: [best-of-n, eda-value]
+sweep:
+  align.steps: [15, 1500]
+  align.anchor: [0.0, 0.1, 1.0, 10.0]
+  best_of: [1, 4]

@@ -1,0 +1,95 @@
+//! The anchor (R1) and the score-move diagnostic on real BDMs: the anchor is the distance
+//! between the two models' predictions of the clean action, it is zero with a zero gradient
+//! where the policy still is the behavior model, and the diagnostic sees no move there.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use eda_align::{score_anchor, score_move, AlignConfig, Aligner, AlignmentSet, CandidateBatch};
+use eda_data::ToyTask;
+use eda_models::{Bdm, BdmConfig, NetConfig, VpSchedule};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn tiny_bdm(seed: u64, device: &Device) -> Bdm {
+    let net = NetConfig { action_width: 32, hidden: 64, blocks: 1, expansion: 2, dropout: 0.0, ..NetConfig::toy() };
+    Bdm::new(BdmConfig { net, schedule: VpSchedule::default() }, seed, device).unwrap()
+}
+
+fn values(t: Tensor<2>) -> Vec<f32> {
+    t.into_data().try_into_vec::<f32>().unwrap()
+}
+
+fn batch(set: &AlignmentSet, rng: &mut ChaCha8Rng, device: &Device) -> CandidateBatch {
+    let rows: Vec<usize> = (0..32).collect();
+    CandidateBatch::draw(set, &rows, &VpSchedule::default(), 1.0, rng, device)
+}
+
+#[test]
+fn the_anchor_is_the_squared_distance_of_the_clean_action_predictions() {
+    let device = Device::flex();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let set = AlignmentSet::from_toy(ToyTask::Moons, 64, 8, &mut rng).unwrap();
+    let (pi, mu) = (tiny_bdm(1, &device), tiny_bdm(2, &device));
+    let n = batch(&set, &mut rng, &device).noised;
+    let grad = |m: &Bdm| m.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]).1;
+    let anchor = values(score_anchor(grad(&pi), grad(&mu), n.sigma.clone()).reshape([1, 1]))[0] as f64;
+    // x0 = (a_t - sigma eps) / alpha from each model's own noise prediction (M3), alpha from t.
+    let (a_t, t, sigma) = (values(n.noised.clone()), values(n.t.clone()), values(n.sigma.clone()));
+    let eps = |m: &Bdm| values(m.noise(n.noised.clone(), n.states.clone(), n.t.clone(), n.sigma.clone(), &[]));
+    let (eps_pi, eps_mu) = (eps(&pi), eps(&mu));
+    let schedule = VpSchedule::default();
+    let rows = t.len();
+    let mut total = 0.0;
+    for r in 0..rows {
+        let alpha = schedule.alpha(t[r] as f64);
+        for d in 0..2 {
+            let x0 = |e: &[f32]| (a_t[r * 2 + d] as f64 - sigma[r] as f64 * e[r * 2 + d] as f64) / alpha;
+            total += (x0(&eps_pi) - x0(&eps_mu)).powi(2);
+        }
+    }
+    let direct = total / rows as f64;
+    assert!(direct > 1e-3, "two different models must predict differently ({direct})");
+    assert!((anchor - direct).abs() < 1e-3 * direct, "anchor {anchor} against the predictions' distance {direct}");
+}
+
+#[test]
+fn at_the_start_the_anchor_changes_neither_the_loss_nor_the_first_step() {
+    let device = Device::flex().autodiff();
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let set = AlignmentSet::from_toy(ToyTask::EightGaussians, 64, 8, &mut rng).unwrap();
+    let config = AlignConfig { alpha: 1.0, beta: 0.3, learning_rate: 1e-3, batch_states: 32, ..AlignConfig::default() };
+    let mut plain = Aligner::new(tiny_bdm(3, &device), config.clone()).unwrap();
+    let mut anchored = Aligner::new(tiny_bdm(3, &device), AlignConfig { anchor: 10.0, ..config }).unwrap();
+    let b = batch(&set, &mut rng, &device);
+    let (l_plain, l_anchored) = (plain.step(&b, 0).unwrap(), anchored.step(&b, 0).unwrap());
+    assert!((l_plain - (8f64).ln()).abs() < 1e-6 && (l_anchored - l_plain).abs() < 1e-6, "{l_plain} {l_anchored}");
+    let bytes = |a: &Aligner| a.policy().clone().into_record().into_bytes().unwrap().to_vec();
+    let (p, q) = (bytes(&plain), bytes(&anchored));
+    let differing = p.iter().zip(&q).filter(|(x, y)| x != y).count();
+    // The anchor's gradient is zero where pi = mu; only float rounding may differ.
+    assert!(differing * 100 < p.len(), "{differing} of {} bytes differ after one step", p.len());
+    // A second step sees pi != mu: now the anchor pulls.
+    let b = batch(&set, &mut rng, &device);
+    let (_, second) = (plain.step(&b, 1).unwrap(), anchored.step(&b, 1).unwrap());
+    assert!(second > l_plain - 1.0, "{second}");
+    assert_ne!(bytes(&plain), bytes(&anchored), "the anchor never acted");
+}
+
+#[test]
+fn an_unmoved_policy_shows_no_score_move_and_leaves_the_whole_tilt_to_do() {
+    let device = Device::flex();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let set = AlignmentSet::from_toy(ToyTask::Moons, 32, 8, &mut rng).unwrap();
+    let mu = tiny_bdm(5, &device);
+    let bins = score_move(&mu, &mu, &set, 1.0, 0.3, 4, 16, 0, &device).unwrap();
+    assert_eq!(bins.len(), 4);
+    for b in &bins {
+        assert_eq!(b.moved, 0.0);
+        assert!(b.target > 0.0 && (b.error - b.target).abs() < 1e-9 * b.target, "{b:?}");
+    }
+    // A different model moved: its move is measured, and the move plus what is left covers the tilt.
+    let other = tiny_bdm(6, &device);
+    for b in score_move(&other, &mu, &set, 1.0, 0.3, 4, 16, 0, &device).unwrap() {
+        assert!(b.moved > 0.0 && b.error <= b.moved + b.target + 1e-9 && b.error >= (b.moved - b.target).abs() - 1e-9, "{b:?}");
+    }
+}
