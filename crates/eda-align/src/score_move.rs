@@ -38,6 +38,9 @@ pub struct ScoreMoveBin {
     /// `|eps_pi - eps_mu - target|`: what is left; equal to `target` for the unmoved model,
     /// below it when the move goes toward the tilt.
     pub error: f64,
+    /// `E <move, target> / (moved target)`: 1 when the move points along the tilt, 0 when it
+    /// is unrelated to it (NaN when either is zero).
+    pub cosine: f64,
 }
 
 /// The score move of `policy` from `behavior` on `states` rows of `set` (evenly spaced), in
@@ -88,7 +91,7 @@ pub fn score_move(
         let noise = |model: &Bdm| model.noise(batch.noised.clone(), batch.states.clone(), batch.t.clone(), batch.sigma.clone(), &[]);
         let moved: Vec<f32> = (noise(policy) - noise(behavior)).into_data().try_into_vec::<f32>().map_err(|e| AlignError::Invalid { what: format!("{e:?}") })?;
         let noised: Vec<f32> = batch.noised.into_data().try_into_vec::<f32>().map_err(|e| AlignError::Invalid { what: format!("{e:?}") })?;
-        let (mut moved_sq, mut target_sq, mut error_sq) = (0.0, 0.0, 0.0);
+        let (mut moved_sq, mut target_sq, mut error_sq, mut dot) = (0.0, 0.0, 0.0, 0.0);
         for row in 0..b * k {
             let t = times[row];
             let (alpha_t, sigma_t) = (schedule.alpha(t), schedule.sigma(t));
@@ -107,10 +110,12 @@ pub fn score_move(
                 moved_sq += md * md;
                 target_sq += target[d] * target[d];
                 error_sq += (md - target[d]).powi(2);
+                dot += md * target[d];
             }
         }
         let rows_f = (b * k) as f64;
-        out.push(ScoreMoveBin { t_low, t_high, moved: (moved_sq / rows_f).sqrt(), target: (target_sq / rows_f).sqrt(), error: (error_sq / rows_f).sqrt() });
+        let cosine = dot / (moved_sq * target_sq).sqrt();
+        out.push(ScoreMoveBin { t_low, t_high, moved: (moved_sq / rows_f).sqrt(), target: (target_sq / rows_f).sqrt(), error: (error_sq / rows_f).sqrt(), cosine });
     }
     Ok(out)
 }

@@ -250,6 +250,10 @@ pub struct ToyResult {
     pub behavior_vs_target: ToyMeasurement,
     /// The aligned policy against the aligned target.
     pub aligned_vs_target: ToyMeasurement,
+    /// The aligned policy's score-field move from the behavior model against the tilt's own,
+    /// per diffusion-time bin ([`crate::score_move`]); empty where it was not measured.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub score_move: Vec<crate::ScoreMoveBin>,
 }
 
 impl ToyResult {
@@ -264,6 +268,7 @@ impl ToyResult {
             behavior_vs_data: measure(reference, None, behavior_points, seed),
             aligned_vs_target: ToyMeasurement { mean_energy: reference.mean_energy_of(aligned_points), ..measure(reference, target, aligned_points, seed) },
             behavior_vs_target,
+            score_move: Vec::new(),
         }
     }
 

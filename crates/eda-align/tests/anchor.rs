@@ -85,11 +85,12 @@ fn an_unmoved_policy_shows_no_score_move_and_leaves_the_whole_tilt_to_do() {
     assert_eq!(bins.len(), 4);
     for b in &bins {
         assert_eq!(b.moved, 0.0);
+        assert!(b.cosine.is_nan(), "{b:?}");
         assert!(b.target > 0.0 && (b.error - b.target).abs() < 1e-9 * b.target, "{b:?}");
     }
     // A different model moved: its move is measured, and the move plus what is left covers the tilt.
     let other = tiny_bdm(6, &device);
     for b in score_move(&other, &mu, &set, 1.0, 0.3, 4, 16, 0, &device).unwrap() {
-        assert!(b.moved > 0.0 && b.error <= b.moved + b.target + 1e-9 && b.error >= (b.moved - b.target).abs() - 1e-9, "{b:?}");
+        assert!(b.moved > 0.0 && b.cosine.abs() <= 1.0 + 1e-9 && b.error <= b.moved + b.target + 1e-9 && b.error >= (b.moved - b.target).abs() - 1e-9, "{b:?}");
     }
 }

@@ -252,12 +252,12 @@ fn write_summary_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), Ex
 /// `score_move.csv`: per run, EDA method and diffusion-time bin, the score field's move from
 /// the behavior BDM, the tilt's own move and what is left (`eda_align::ScoreMoveBin`).
 fn write_score_move_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
-    let mut csv = String::from("run,dataset,seed,setting,method,t_low,t_high,moved,target,error\n");
+    let mut csv = String::from("run,dataset,seed,setting,method,t_low,t_high,moved,target,error,cosine\n");
     for r in records {
         for m in &r.methods {
             for b in &m.score_move {
                 csv += &format!(
-                    "{},{},{},{},{},{:.3},{:.3},{:.4e},{:.4e},{:.4e}\n",
+                    "{},{},{},{},{},{:.3},{:.3},{:.4e},{:.4e},{:.4e},{:.3}\n",
                     r.id,
                     r.config.dataset,
                     r.config.seed,
@@ -267,7 +267,8 @@ fn write_score_move_csv(records: &[LocomotionRecord], path: &Path) -> Result<(),
                     b.t_high,
                     b.moved,
                     b.target,
-                    b.error
+                    b.error,
+                    b.cosine
                 );
             }
         }

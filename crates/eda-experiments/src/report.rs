@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::config::ReportConfig;
 use crate::figures::{write_ablation, write_toy_grid, write_training_curves};
-use crate::results_store::{toy_table, write_metrics_parquet, write_summary_csv};
+use crate::results_store::{toy_table, write_metrics_parquet, write_score_move_csv, write_summary_csv};
 use crate::toy_runner::RunRecord;
 use crate::ExperimentError;
 
@@ -60,6 +60,11 @@ pub fn write_report(index: &ExperimentIndex, records: &[RunRecord]) -> Result<Ve
     let summary = folder.join("summary.csv");
     write_summary_csv(records, &summary)?;
     written.push(summary);
+    if records.iter().any(|r| !r.result.score_move.is_empty()) {
+        let score_moves = folder.join("score_move.csv");
+        write_score_move_csv(records, &score_moves)?;
+        written.push(score_moves);
+    }
     let metrics = folder.join("metrics.parquet");
     write_metrics_parquet(records, &metrics)?;
     written.push(metrics);

@@ -58,6 +58,19 @@ pub fn write_summary_csv(records: &[RunRecord], path: &Path) -> Result<(), Exper
     write_atomic(path, text.as_bytes())
 }
 
+/// Writes `score_move.csv`: per run and diffusion-time bin, the aligned model's score-field move
+/// from the behavior model, the tilt's own move and what is left (`eda_align::ScoreMoveBin`).
+pub fn write_score_move_csv(records: &[RunRecord], path: &Path) -> Result<(), ExperimentError> {
+    let mut text = String::from("run,task,seed,setting,t_low,t_high,moved,target,error,cosine\n");
+    for record in records {
+        for b in &record.result.score_move {
+            let c = &record.config;
+            text.push_str(&format!("{},{},{},{},{:.3},{:.3},{:.4e},{:.4e},{:.4e},{:.3}\n", record.id, c.task, c.seed, setting_text(record), b.t_low, b.t_high, b.moved, b.target, b.error, b.cosine));
+        }
+    }
+    write_atomic(path, text.as_bytes())
+}
+
 /// Writes `metrics.parquet`: columns run, task, seed, config_hash, stage, step, metric, value.
 /// Final metrics carry the last step of alignment; curves carry every window's step.
 pub fn write_metrics_parquet(records: &[RunRecord], path: &Path) -> Result<(), ExperimentError> {

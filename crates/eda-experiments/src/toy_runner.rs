@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use burn::tensor::Device;
-use eda_align::toy_pipeline::{align_toy, pretrain_toy_behavior, sample_toy_model, toy_alignment_set, toy_dataset, toy_reference, ToyConfig, ToyResult};
+use eda_align::{score_move, ScoreMoveBin};
+use eda_align::toy_pipeline::{align_toy, stage_seed, pretrain_toy_behavior, sample_toy_model, toy_alignment_set, toy_dataset, toy_reference, ToyConfig, ToyResult};
 use eda_models::checkpoint;
 use eda_models::Bdm;
 use serde::{Deserialize, Serialize};
@@ -269,6 +270,15 @@ impl ToyStages<'_> {
         Ok(true)
     }
 
+    /// The aligned model's score-field move from the behavior model, on the alignment set.
+    fn score_move(&self, c: &ToyConfig, keys: &RunKeys) -> Result<Vec<ScoreMoveBin>, String> {
+        let device = &self.options.device;
+        let load = |stage: &str, key: &str| checkpoint::load::<Bdm>(&self.cache.path(stage, key, "ckpt"), device).map_err(|e| e.to_string());
+        let (behavior, aligned) = (load("behavior", &keys.behavior)?, load("aligned", &keys.aligned)?);
+        let set = toy_alignment_set(c).map_err(|e| e.to_string())?;
+        score_move(&aligned, &behavior, &set, c.align.alpha, c.align.beta, 5, 256, stage_seed(c.seed, "score_move"), device).map_err(|e| e.to_string())
+    }
+
     /// Stage 4: TOY.md's metrics and the run's record; true if the metrics were computed.
     fn metrics_and_record(&self, (run, keys): &Keyed) -> Result<(RunRecord, bool), ExperimentError> {
         let c = &run.toy;
@@ -282,7 +292,9 @@ impl ToyStages<'_> {
                 let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
                 let b = read_points(&behavior_samples, c.eval_samples)?;
                 let a = read_points(&aligned_samples, c.eval_samples)?;
-                write_json(&metrics_path, &ToyResult::measure(c, &reference, &b, &a))?;
+                let mut result = ToyResult::measure(c, &reference, &b, &a);
+                result.score_move = self.score_move(c, keys).map_err(|e| stage_failed("metrics", &run.id, e))?;
+                write_json(&metrics_path, &result)?;
                 self.log.line(format!("[{}] metrics: measured -> {}", run.id, metrics_path.display()));
                 true
             }
