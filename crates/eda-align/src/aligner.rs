@@ -50,6 +50,13 @@ pub struct AlignConfig {
     /// so that earlier cache keys stay as they were.
     #[serde(skip_serializing_if = "is_zero")]
     pub anchor: f64,
+    /// The matched tilt (docs/robust-alignment.md): when true, `beta` is replaced by `alpha`
+    /// times the alignment set's mean within-state standard deviation of Q, so that the target
+    /// `mu exp(alpha Q / beta)` tilts by one nat per standard deviation among a state's
+    /// candidates, about best-of-4's own tilt ([`AlignConfig::matched_to`]). Left out of the
+    /// serialised config when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub matched_beta: bool,
 }
 
 fn is_full_range(max_time: &f64) -> bool {
@@ -73,6 +80,7 @@ impl Default for AlignConfig {
             steps: 20_000,
             max_time: 1.0,
             anchor: 0.0,
+            matched_beta: false,
         }
     }
 }
@@ -113,6 +121,21 @@ impl AlignConfig {
     pub fn loss_fn(&self) -> impl Fn(Tensor<2>, Tensor<2>) -> Tensor<1> + use<> {
         let (kind, alpha, ipo_tau) = (self.loss, self.alpha, self.ipo_tau);
         move |logits, values| kind.loss(logits, values, alpha, ipo_tau)
+    }
+
+    /// The config as it aligns on `set`: with `matched_beta`, `beta = alpha * std`, the mean
+    /// over states of the standard deviation of Q among a state's candidates (its labels'
+    /// [`crate::LabelStatistics::within_state_std`]); otherwise itself.
+    pub fn matched_to(&self, set: &AlignmentSet) -> Result<AlignConfig, AlignError> {
+        if !self.matched_beta {
+            return Ok(self.clone());
+        }
+        let spread = set.label_statistics(self.alpha).within_state_std;
+        let beta = self.alpha * spread;
+        if !(beta.is_finite() && beta > 0.0) {
+            return Err(AlignError::Config { field: "matched_beta".into(), why: format!("alpha {} x the labels' within-state spread {spread} is not a positive beta", self.alpha) });
+        }
+        Ok(AlignConfig { beta, matched_beta: false, ..self.clone() })
     }
 
     fn learning_rate_at(&self, step: usize) -> f64 {
@@ -289,6 +312,7 @@ pub fn align_with(
         });
     }
     let schedule = behavior.config().schedule;
+    let config = &config.matched_to(set)?;
     let mut aligner = Aligner::new(behavior, config.clone())?;
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));

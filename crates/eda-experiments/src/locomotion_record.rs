@@ -163,7 +163,7 @@ impl LocomotionStages<'_> {
                 let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if method.alignment_loss().is_some() {
-                    let align = aligned_config(c, method);
+                    let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
                     result.score_move = score_move(&acted, behavior, set, align.alpha, align.beta, SCORE_MOVE_BINS, DIAGNOSTIC_STATES, c.seed, &self.device)
                         .map_err(|e| fail(e.to_string()))?;
                 }

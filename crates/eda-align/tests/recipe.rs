@@ -1,6 +1,7 @@
-//! The anchor (R1) and the score-move diagnostic on real BDMs: the anchor is the distance
-//! between the two models' predictions of the clean action, it is zero with a zero gradient
-//! where the policy still is the behavior model, and the diagnostic sees no move there.
+//! The robust-alignment recipe's parts (docs/robust-alignment.md) on real BDMs: the anchor (R1)
+//! is the distance between the two models' predictions of the clean action, zero with a zero
+//! gradient where the policy still is the behavior model; the score-move diagnostic sees no
+//! move there; the matched tilt's beta is alpha times the labels' within-state spread.
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
@@ -93,4 +94,17 @@ fn an_unmoved_policy_shows_no_score_move_and_leaves_the_whole_tilt_to_do() {
     for b in score_move(&other, &mu, &set, 1.0, 0.3, 4, 16, 0, &device).unwrap() {
         assert!(b.moved > 0.0 && b.cosine.abs() <= 1.0 + 1e-9 && b.error <= b.moved + b.target + 1e-9 && b.error >= (b.moved - b.target).abs() - 1e-9, "{b:?}");
     }
+}
+
+#[test]
+fn the_matched_tilt_sets_beta_from_the_labels_spread() {
+    // Two states whose labels have standard deviations 0.5 and 1.5: the mean spread is 1.
+    let set = AlignmentSet { k: 2, action_dim: 1, state_dim: 1, states: vec![0.0, 1.0], actions: vec![0.0; 4], values: vec![1.0, 2.0, -1.5, 1.5] };
+    let config = AlignConfig { alpha: 3.0, beta: 0.2, matched_beta: true, ..AlignConfig::default() };
+    let matched = config.matched_to(&set).unwrap();
+    assert!((matched.beta - 3.0).abs() < 1e-12 && !matched.matched_beta, "{matched:?}");
+    // Off, the config is unchanged; equal labels leave no spread to match and are refused.
+    assert_eq!(AlignConfig { matched_beta: false, ..config.clone() }.matched_to(&set).unwrap().beta, 0.2);
+    let flat = AlignmentSet { values: vec![1.0; 4], ..set };
+    assert!(config.matched_to(&flat).unwrap_err().to_string().contains("matched_beta"));
 }
