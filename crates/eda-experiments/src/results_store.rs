@@ -60,12 +60,13 @@ pub fn write_summary_csv(records: &[RunRecord], path: &Path) -> Result<(), Exper
 
 /// Writes `score_move.csv`: per run and diffusion-time bin, the aligned model's score-field move
 /// from the behavior model, the tilt's own move and what is left (`eda_align::ScoreMoveBin`).
+/// The setting is quoted: it lists the swept fields with commas.
 pub fn write_score_move_csv(records: &[RunRecord], path: &Path) -> Result<(), ExperimentError> {
     let mut text = String::from("run,task,seed,setting,t_low,t_high,moved,target,error,cosine\n");
     for record in records {
         for b in &record.result.score_move {
             let c = &record.config;
-            text.push_str(&format!("{},{},{},{},{:.3},{:.3},{:.4e},{:.4e},{:.4e},{:.3}\n", record.id, c.task, c.seed, setting_text(record), b.t_low, b.t_high, b.moved, b.target, b.error, b.cosine));
+            text.push_str(&format!("{},{},{},\"{}\",{:.3},{:.3},{:.4e},{:.4e},{:.4e},{:.3}\n", record.id, c.task, c.seed, setting_text(record), b.t_low, b.t_high, b.moved, b.target, b.error, b.cosine));
         }
     }
     write_atomic(path, text.as_bytes())
