@@ -32,6 +32,13 @@ impl AlignmentSet {
         self.values.len() / self.k
     }
 
+    /// At most `count` state indices, evenly spaced over the set (all of them when it has no
+    /// more): the states a diagnostic is measured on.
+    pub fn spread_states(&self, count: usize) -> Vec<usize> {
+        let (n, m) = (self.len(), count.min(self.len()));
+        (0..m).map(|i| i * n / m).collect()
+    }
+
     /// Whether there are no states.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()

@@ -62,8 +62,7 @@ pub fn score_move(
         return Err(AlignError::Invalid { what: format!("score_move needs bins > 0, states > 0, beta > 0 (got {bins}, {states}, {beta})") });
     }
     let (k, a) = (set.k, set.action_dim);
-    let n = set.len();
-    let rows: Vec<usize> = (0..states.min(n)).map(|i| i * n / states.min(n)).collect();
+    let rows = set.spread_states(states);
     let schedule = behavior.config().schedule;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let actions = gather_rows(&set.actions, k * a, &rows);

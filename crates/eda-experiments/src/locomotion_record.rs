@@ -84,8 +84,8 @@ impl LocomotionStages<'_> {
     fn outside_box(&self, model: &Bdm, c: &LocomotionConfig, set: &AlignmentSet) -> Result<f64, String> {
         let (low, high) = &self.boxes[&c.dataset.task];
         let solver = DpmSolver::new(DpmSolverConfig { clip: None, ..c.sampler.clone() }, VpSchedule::default()).map_err(|e| e.to_string())?;
-        let n = set.len().min(DIAGNOSTIC_STATES);
-        let rows: Vec<usize> = (0..n).map(|i| i * set.len() / n).collect();
+        let rows = set.spread_states(DIAGNOSTIC_STATES);
+        let n = rows.len();
         let states = eda_data::gather_rows(&set.states, set.state_dim, &rows);
         let states = burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(states, [n, set.state_dim]), &self.device);
         let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "outside_box"));
@@ -144,14 +144,7 @@ impl LocomotionStages<'_> {
             // Best-of-n acts with the shared behavior model: no training of its own.
             result.train_seconds = if method == Method::BestOfN { 0.0 } else { self.seconds(method.model_stage(), &keys.models[&method]) };
             result.eval_seconds = self.seconds("eval", &keys.evals[&method]);
-            if method.alignment_loss().is_some() || (method == Method::BestOfN && c.perturbation != Perturbation::None) {
-                if behavior.is_none() {
-                    behavior = Some(self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(e.to_string()))?);
-                }
-                let behavior = behavior.as_ref().expect("loaded above");
-                let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
-                result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
-            }
+            // Every method that acts with a BDM: its move from the behavior BDM, measured once.
             if method.alignment_loss().is_some() || method == Method::BestOfN {
                 if behavior.is_none() {
                     behavior = Some(self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(e.to_string()))?);
@@ -161,6 +154,10 @@ impl LocomotionStages<'_> {
                 }
                 let (behavior, set) = (behavior.as_ref().expect("loaded above"), set.as_ref().expect("read above"));
                 let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
+                // Best-of-n acts with the behavior BDM itself unless a perturbation moved it.
+                if method != Method::BestOfN || c.perturbation != Perturbation::None {
+                    result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
+                }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
