@@ -91,8 +91,10 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
         let reference = c.task.sample(c.reference_size, &mut ChaCha8Rng::seed_from_u64(c.seed + 1));
         let weights = Reweighting { alpha: c.align.alpha, beta: c.align.beta }.weights(&reference.energies);
         entry.1.push((format!("target β={}", c.align.beta), Density::new(&reference.points, Some(&weights))));
+        // Columns that share a beta differ in the other swept fields: name them.
+        let others: String = record.swept.iter().filter(|(k, _)| k.as_str() != "align.beta").map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
         let aligned = read_points(&record.aligned_samples, c.eval_samples)?;
-        entry.1.push((format!("aligned β={}", c.align.beta), Density::new(&aligned, None)));
+        entry.1.push((format!("aligned β={}{others}", c.align.beta), Density::new(&aligned, None)));
     }
     Ok(rows.into_values().collect())
 }
