@@ -9,12 +9,13 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, EpochSampler};
-use eda_models::{standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
+use eda_models::{soft_update, standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::alignment_loss::{implicit_logits, LossKind};
+use crate::alignment_progress::AlignmentProgress;
 use crate::alignment_set::AlignmentSet;
 use crate::AlignError;
 
@@ -57,6 +58,13 @@ pub struct AlignConfig {
     /// serialised config when false.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub matched_beta: bool,
+    /// The decay `d` of an exponential moving average of pi's weights (R2,
+    /// docs/robust-alignment.md), `w_avg <- d w_avg + (1 - d) w` after every step, started at
+    /// the behavior model's weights; the average, not the last iterate, is the aligned policy.
+    /// It averages out the part of each step's move that is minibatch noise. 0 is off (the
+    /// paper's recipe); left out of the serialised config when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub ema: f64,
 }
 
 fn is_full_range(max_time: &f64) -> bool {
@@ -81,6 +89,7 @@ impl Default for AlignConfig {
             max_time: 1.0,
             anchor: 0.0,
             matched_beta: false,
+            ema: 0.0,
         }
     }
 }
@@ -110,6 +119,9 @@ impl AlignConfig {
         }
         if !(self.anchor.is_finite() && self.anchor >= 0.0) {
             return fail("anchor", "must be a number >= 0");
+        }
+        if !(self.ema.is_finite() && (0.0..1.0).contains(&self.ema)) {
+            return fail("ema", "must be in [0, 1) (0 is off)");
         }
         if !(self.max_time > T_MIN && self.max_time <= 1.0) {
             return fail("max_time", "must be in (0.001, 1]");
@@ -172,9 +184,10 @@ impl CandidateBatch {
     }
 }
 
-/// The policy being aligned, the frozen behavior model and the optimiser state.
+/// The policy being aligned, its weights' moving average (with `ema`), the frozen behavior
+/// model and the optimiser state.
 pub struct Aligner {
-    policy: Bdm,
+    progress: AlignmentProgress,
     behavior: Bdm,
     adam: Adam,
     config: AlignConfig,
@@ -184,9 +197,9 @@ impl Aligner {
     /// `pi` starts as an exact copy of `behavior` (on an autodiff device); `mu` is frozen.
     pub fn new(behavior: Bdm, config: AlignConfig) -> Result<Self, AlignError> {
         config.validate()?;
-        let policy = behavior.clone();
+        let progress = AlignmentProgress::new(behavior.clone(), config.ema > 0.0);
         let behavior = behavior.no_grad();
-        Ok(Self { policy, behavior, adam: Adam::new(config.learning_rate), config })
+        Ok(Self { progress, behavior, adam: Adam::new(config.learning_rate), config })
     }
 
     /// The alignment config.
@@ -194,9 +207,14 @@ impl Aligner {
         &self.config
     }
 
-    /// The policy so far.
+    /// The policy so far (the last iterate).
     pub fn policy(&self) -> &Bdm {
-        &self.policy
+        &self.progress.policy
+    }
+
+    /// The moving average of the policy's weights so far, when `ema` is on.
+    pub fn average(&self) -> Option<&Bdm> {
+        self.progress.average.as_ref()
     }
 
     /// The frozen behavior model.
@@ -204,9 +222,10 @@ impl Aligner {
         &self.behavior
     }
 
-    /// Gives back the aligned policy.
+    /// Gives back the aligned policy: the weights' moving average when `ema` is on, else the
+    /// last iterate.
     pub fn into_policy(self) -> Bdm {
-        self.policy
+        self.progress.into_aligned()
     }
 
     /// The implicit logits `[B, K]` of a batch.
@@ -218,7 +237,7 @@ impl Aligner {
             model.energy(n.noised.clone(), n.states.clone(), n.t.clone()).reshape([b, k])
         };
         let f_mu = energy(&self.behavior).detach();
-        implicit_logits(energy(&self.policy), f_mu, self.config.beta)
+        implicit_logits(energy(self.policy()), f_mu, self.config.beta)
     }
 
     /// The configured loss on a batch, with the score anchor (R1) when its weight is not 0.
@@ -234,7 +253,7 @@ impl Aligner {
         }
         let [b, k] = batch.values.dims();
         let n = &batch.noised;
-        let (f_pi, grad_pi) = self.policy.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
+        let (f_pi, grad_pi) = self.policy().energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
         let (f_mu, grad_mu) = self.behavior.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
         let logits = implicit_logits(f_pi.reshape([b, k]), f_mu.reshape([b, k]).detach(), self.config.beta);
         loss(logits, batch.values.clone()) + score_anchor(grad_pi, grad_mu.detach(), n.sigma.clone()) * self.config.anchor
@@ -252,9 +271,10 @@ impl Aligner {
     pub fn step_with(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Result<f64, AlignError> {
         self.adam.set_learning_rate(self.config.learning_rate_at(step));
         let loss = self.objective(batch, loss);
-        let policy = self.policy.clone();
+        let policy = self.progress.policy.clone();
         let (policy, value) = self.adam.step(policy, loss)?;
-        self.policy = policy;
+        self.progress.policy = policy;
+        self.progress.average = self.progress.average.take().map(|average| soft_update(average, &self.progress.policy, 1.0 - self.config.ema));
         Ok(value)
     }
 }
@@ -317,8 +337,11 @@ pub fn align_with(
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
     let mut start = 0;
-    if let Some(state) = checkpoint.map(|c| c.resume::<Bdm>(device, config.learning_rate)).transpose()?.flatten() {
-        aligner.policy = state.model;
+    if let Some(state) = checkpoint.map(|c| c.resume::<AlignmentProgress>(device, config.learning_rate)).transpose()?.flatten() {
+        if state.model.average.is_some() != aligner.progress.average.is_some() {
+            return Err(AlignError::Invalid { what: format!("the saved alignment state {} was written with a different `ema` setting", checkpoint.map(|c| c.path.display().to_string()).unwrap_or_default()) });
+        }
+        aligner.progress = state.model;
         aligner.adam = state.adam;
         rng = state.rng;
         start = state.step;
@@ -331,7 +354,7 @@ pub fn align_with(
         let value = aligner.step_with(&batch, step, loss)?;
         on_step(step, value);
         if let Some(c) = checkpoint {
-            c.save_if_due(step + 1, config.steps, &aligner.policy, &aligner.adam, &rng)?;
+            c.save_if_due(step + 1, config.steps, &aligner.progress, &aligner.adam, &rng)?;
         }
     }
     checkpoint.inspect(|c| c.finish());

@@ -3,6 +3,7 @@
 
 mod aligner;
 mod alignment_loss;
+mod alignment_progress;
 mod alignment_set;
 mod alignment_set_file;
 mod best_of_n;

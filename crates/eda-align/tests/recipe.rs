@@ -108,3 +108,60 @@ fn the_matched_tilt_sets_beta_from_the_labels_spread() {
     let flat = AlignmentSet { values: vec![1.0; 4], ..set };
     assert!(config.matched_to(&flat).unwrap_err().to_string().contains("matched_beta"));
 }
+
+/// A module's float parameters in traversal order.
+fn weights(model: &Bdm) -> Vec<f64> {
+    struct Collect(Vec<f64>);
+    impl burn::module::ModuleVisitor for Collect {
+        fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+            self.0.extend(param.val().into_data().iter::<f32>().map(f64::from));
+        }
+    }
+    let mut collect = Collect(Vec::new());
+    model.visit(&mut collect);
+    collect.0
+}
+
+#[test]
+fn the_moving_average_is_the_geometric_average_of_the_iterates() {
+    let device = Device::flex().autodiff();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let set = AlignmentSet::from_toy(ToyTask::Moons, 64, 8, &mut rng).unwrap();
+    let decay = 0.8;
+    let config = AlignConfig { alpha: 1.0, beta: 0.3, learning_rate: 1e-2, batch_states: 32, ema: decay, ..AlignConfig::default() };
+    let mut aligner = Aligner::new(tiny_bdm(8, &device), config).unwrap();
+    // w_avg(n) = d^n w_0 + (1 - d) sum_k d^(n - k) w_k, from the behavior weights w_0.
+    let mut expected = weights(aligner.policy());
+    for step in 0..4 {
+        aligner.step(&batch(&set, &mut rng, &device), step).unwrap();
+        let iterate = weights(aligner.policy());
+        expected.iter_mut().zip(&iterate).for_each(|(e, w)| *e = decay * *e + (1.0 - decay) * w);
+    }
+    let (average, last) = (weights(aligner.average().unwrap()), weights(aligner.policy()));
+    let gap = average.iter().zip(&expected).map(|(a, e)| (a - e).abs()).fold(0.0, f64::max);
+    let moved = average.iter().zip(&last).map(|(a, w)| (a - w).abs()).fold(0.0, f64::max);
+    // f32 weights: the two sums round differently in the last bits.
+    assert!(gap < 1e-5 && moved > 1e-3, "largest error {gap}, largest distance to the last iterate {moved}");
+    // The average, not the last iterate, is what alignment gives back.
+    assert_eq!(weights(&aligner.into_policy()), average);
+}
+
+#[test]
+fn a_killed_averaged_alignment_resumes_to_the_uninterrupted_weights() {
+    let device = Device::flex().autodiff();
+    let set = AlignmentSet::from_toy(ToyTask::EightGaussians, 64, 8, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let config = AlignConfig { alpha: 1.0, beta: 0.3, learning_rate: 1e-2, batch_states: 16, steps: 12, ema: 0.9, ..AlignConfig::default() };
+    let dir = std::env::temp_dir().join(format!("eda-align-ema-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let checkpoint = eda_models::TrainingCheckpoint { path: dir.join("align.partial"), every: 5, stop: None };
+    let run = |checkpoint: Option<&eda_models::TrainingCheckpoint>, kill_at: usize| {
+        eda_align::align(tiny_bdm(10, &device), &set, &config, 3, &device, checkpoint, |step, _| assert!(step < kill_at, "killed"))
+    };
+    let whole = run(None, usize::MAX).unwrap();
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(Some(&checkpoint), 7)));
+    assert!(killed.is_err() && checkpoint.path.exists());
+    let resumed = run(Some(&checkpoint), usize::MAX).unwrap();
+    assert!(!checkpoint.path.exists(), "the state file is removed at the end");
+    assert_eq!(weights(&resumed), weights(&whole), "a resumed run must carry the average too");
+    assert_ne!(weights(&whole), weights(&tiny_bdm(10, &device)));
+}
