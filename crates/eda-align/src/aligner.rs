@@ -51,13 +51,14 @@ pub struct AlignConfig {
     /// so that earlier cache keys stay as they were.
     #[serde(skip_serializing_if = "is_zero")]
     pub anchor: f64,
-    /// The matched tilt (docs/robust-alignment.md): when true, `beta` is replaced by `alpha`
-    /// times the alignment set's mean within-state standard deviation of Q, so that the target
-    /// `mu exp(alpha Q / beta)` tilts by one nat per standard deviation among a state's
-    /// candidates, about best-of-4's own tilt ([`AlignConfig::matched_to`]). Left out of the
-    /// serialised config when false.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub matched_beta: bool,
+    /// The matched tilt (docs/robust-alignment.md), in nats per standard deviation: when not 0,
+    /// `beta` is replaced by `alpha std / matched_tilt`, with `std` the alignment set's mean
+    /// within-state standard deviation of Q, so that the target `mu exp(alpha Q / beta)` tilts
+    /// by `matched_tilt` nats per standard deviation among a state's candidates (1 is about
+    /// best-of-4's own tilt; [`AlignConfig::matched_to`]). 0 is off; left out of the
+    /// serialised config when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub matched_tilt: f64,
     /// The decay `d` of an exponential moving average of pi's weights (R2,
     /// docs/robust-alignment.md), `w_avg <- d w_avg + (1 - d) w` after every step, started at
     /// the behavior model's weights; the average, not the last iterate, is the aligned policy.
@@ -88,7 +89,7 @@ impl Default for AlignConfig {
             steps: 20_000,
             max_time: 1.0,
             anchor: 0.0,
-            matched_beta: false,
+            matched_tilt: 0.0,
             ema: 0.0,
         }
     }
@@ -120,6 +121,9 @@ impl AlignConfig {
         if !(self.anchor.is_finite() && self.anchor >= 0.0) {
             return fail("anchor", "must be a number >= 0");
         }
+        if !(self.matched_tilt.is_finite() && self.matched_tilt >= 0.0) {
+            return fail("matched_tilt", "must be a number >= 0 (0 is off)");
+        }
         if !(self.ema.is_finite() && (0.0..1.0).contains(&self.ema)) {
             return fail("ema", "must be in [0, 1) (0 is off)");
         }
@@ -135,19 +139,19 @@ impl AlignConfig {
         move |logits, values| kind.loss(logits, values, alpha, ipo_tau)
     }
 
-    /// The config as it aligns on `set`: with `matched_beta`, `beta = alpha * std`, the mean
-    /// over states of the standard deviation of Q among a state's candidates (its labels'
-    /// [`crate::LabelStatistics::within_state_std`]); otherwise itself.
+    /// The config as it aligns on `set`: with `matched_tilt`, `beta = alpha std / matched_tilt`,
+    /// where `std` is the mean over states of the standard deviation of Q among a state's
+    /// candidates (its labels' [`crate::LabelStatistics::within_state_std`]); otherwise itself.
     pub fn matched_to(&self, set: &AlignmentSet) -> Result<AlignConfig, AlignError> {
-        if !self.matched_beta {
+        if self.matched_tilt == 0.0 {
             return Ok(self.clone());
         }
         let spread = set.label_statistics(self.alpha).within_state_std;
-        let beta = self.alpha * spread;
+        let beta = self.alpha * spread / self.matched_tilt;
         if !(beta.is_finite() && beta > 0.0) {
-            return Err(AlignError::Config { field: "matched_beta".into(), why: format!("alpha {} x the labels' within-state spread {spread} is not a positive beta", self.alpha) });
+            return Err(AlignError::Config { field: "matched_tilt".into(), why: format!("alpha {} x the labels' within-state spread {spread} / {} is not a positive beta", self.alpha, self.matched_tilt) });
         }
-        Ok(AlignConfig { beta, matched_beta: false, ..self.clone() })
+        Ok(AlignConfig { beta, matched_tilt: 0.0, ..self.clone() })
     }
 
     fn learning_rate_at(&self, step: usize) -> f64 {

@@ -110,9 +110,9 @@ impl ToyConfig {
         if (self.net.action_dim, self.net.state_dim) != (2, 0) {
             return fail("net", "a toy net has action_dim 2 and state_dim 0".into());
         }
-        if self.align.matched_beta {
+        if self.align.matched_tilt != 0.0 {
             // TOY.md's target is mu exp(e / beta) for the configured beta; exact energies need no matching.
-            return fail("align.matched_beta", "is for critic labels; a toy's target is set by align.beta".into());
+            return fail("align.matched_tilt", "is for critic labels; a toy's target is set by align.beta".into());
         }
         // Sub-configs name their own fields; prefix them with the section.
         let within = |section: &str, error: AlignError| match error {

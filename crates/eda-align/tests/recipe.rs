@@ -100,13 +100,16 @@ fn an_unmoved_policy_shows_no_score_move_and_leaves_the_whole_tilt_to_do() {
 fn the_matched_tilt_sets_beta_from_the_labels_spread() {
     // Two states whose labels have standard deviations 0.5 and 1.5: the mean spread is 1.
     let set = AlignmentSet { k: 2, action_dim: 1, state_dim: 1, states: vec![0.0, 1.0], actions: vec![0.0; 4], values: vec![1.0, 2.0, -1.5, 1.5] };
-    let config = AlignConfig { alpha: 3.0, beta: 0.2, matched_beta: true, ..AlignConfig::default() };
+    let config = AlignConfig { alpha: 3.0, beta: 0.2, matched_tilt: 1.0, ..AlignConfig::default() };
     let matched = config.matched_to(&set).unwrap();
-    assert!((matched.beta - 3.0).abs() < 1e-12 && !matched.matched_beta, "{matched:?}");
+    assert!((matched.beta - 3.0).abs() < 1e-12 && matched.matched_tilt == 0.0, "{matched:?}");
+    // Half the tilt per standard deviation is twice the beta.
+    let half = AlignConfig { matched_tilt: 0.5, ..config.clone() }.matched_to(&set).unwrap();
+    assert!((half.beta - 6.0).abs() < 1e-12, "{half:?}");
     // Off, the config is unchanged; equal labels leave no spread to match and are refused.
-    assert_eq!(AlignConfig { matched_beta: false, ..config.clone() }.matched_to(&set).unwrap().beta, 0.2);
+    assert_eq!(AlignConfig { matched_tilt: 0.0, ..config.clone() }.matched_to(&set).unwrap().beta, 0.2);
     let flat = AlignmentSet { values: vec![1.0; 4], ..set };
-    assert!(config.matched_to(&flat).unwrap_err().to_string().contains("matched_beta"));
+    assert!(config.matched_to(&flat).unwrap_err().to_string().contains("matched_tilt"));
 }
 
 /// A module's float parameters in traversal order.

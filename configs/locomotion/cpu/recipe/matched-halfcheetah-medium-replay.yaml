@@ -1,4 +1,4 @@
-# The matched tilt (docs/robust-alignment.md, align.matched_beta: beta = alpha x the alignment
+# The matched tilt (docs/robust-alignment.md, align.matched_tilt: 1, beta = alpha x the alignment
 # set's within-state Q standard deviation) on the halfcheetah-medium-replay row, against the
 # table's beta 0.2. 3 seeds, the table's budget otherwise.
 include: ../table.yaml
@@ -7,5 +7,5 @@ datasets: [halfcheetah-medium-replay]
 locomotion:
   methods: [best-of-n, eda-value]
 sweep:
-  align.matched_beta: [false, true]
+  align.matched_tilt: [0.0, 1.0]
   best_of: [1, 4]
