@@ -341,9 +341,11 @@ pub fn align_with(
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
     let mut start = 0;
-    if let Some(state) = checkpoint.map(|c| c.resume::<AlignmentProgress>(device, config.learning_rate)).transpose()?.flatten() {
+    if let Some(c) = checkpoint
+        && let Some(state) = c.resume::<AlignmentProgress>(device, config.learning_rate)?
+    {
         if state.model.average.is_some() != aligner.progress.average.is_some() {
-            return Err(AlignError::Invalid { what: format!("the saved alignment state {} was written with a different `ema` setting", checkpoint.map(|c| c.path.display().to_string()).unwrap_or_default()) });
+            return Err(AlignError::Invalid { what: format!("the saved alignment state {} was written with a different `ema` setting", c.path.display()) });
         }
         aligner.progress = state.model;
         aligner.adam = state.adam;
