@@ -4,7 +4,8 @@
 //! network fitted by expectile regression against the target Q, target networks that follow
 //! the online ones by an exponential moving average, and the [`Critic`] trait the alignment set
 //! and best-of-N selection use. Also the IQL policy-extraction baseline, advantage-weighted
-//! regression (AWR) of a deterministic policy.
+//! regression (AWR) of a deterministic policy, and IDQL's: N diffusion candidates resampled
+//! with the expectile weights the critic implies.
 //!
 //! Training is a plain loop over minibatches of a [`eda_data::Transitions`] set, resumable
 //! from an in-stage checkpoint with the same trajectory as an uninterrupted run.
@@ -18,6 +19,7 @@ pub mod benchmark;
 mod critic;
 mod deterministic_policy;
 mod error;
+mod idql;
 mod iql;
 mod iql_loss;
 mod iql_training;
@@ -27,6 +29,7 @@ pub use awr::{advantage_weights, awr_loss, train_awr, AwrConfig};
 pub use critic::Critic;
 pub use deterministic_policy::{DeterministicPolicy, DeterministicPolicyConfig};
 pub use error::CriticError;
+pub use idql::{draw_weighted, expectile_weights, idql_actions, IdqlSelection};
 pub use iql::{Iql, IqlNetConfig};
 pub use iql_loss::{expectile_loss, td_loss};
 pub use iql_training::{train_iql, IqlConfig, IqlLosses};

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use eda_align::{AlignConfig, LossKind};
-use eda_critic::{AwrConfig, IqlConfig};
+use eda_critic::{AwrConfig, IdqlSelection, IqlConfig};
 use eda_envs::{LocomotionTask, Recipe};
 use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,9 @@ pub enum Method {
     IqlAwr,
     /// Best-of-N by Q from the behavior BDM, no fine-tuning.
     BestOfN,
+    /// IDQL: N candidates from diffusion BC (or the BDM), one drawn with the expectile
+    /// weights of the IQL critic (`idql`).
+    Idql,
     /// EDA value alignment (M7), best-of-N by Q.
     EdaValue,
     /// EDA preference alignment (M8), best-of-N by Q.
@@ -59,12 +62,13 @@ pub enum Method {
 
 impl Method {
     /// Every method, in table order.
-    pub const ALL: [Method; 10] = [
+    pub const ALL: [Method; 11] = [
         Method::GaussianBc,
         Method::GmmBc,
         Method::DiffusionBc,
         Method::IqlAwr,
         Method::BestOfN,
+        Method::Idql,
         Method::EdaValue,
         Method::EdaPreference,
         Method::EdaDpo,
@@ -84,16 +88,22 @@ impl Method {
         }
     }
 
-    /// The cache stage of the model this method acts with (best-of-n: the behavior BDM).
+    /// The cache stage of the model this method acts with (best-of-n: the behavior BDM; IDQL:
+    /// diffusion BC, unless [`LocomotionConfig::model_stage`] says the BDM).
     pub fn model_stage(self) -> &'static str {
         match self {
             Method::GaussianBc => "gaussian",
             Method::GmmBc => "gmm",
-            Method::DiffusionBc => "diffusion_bc",
+            Method::DiffusionBc | Method::Idql => "diffusion_bc",
             Method::IqlAwr => "awr",
             Method::BestOfN => "behavior",
             _ => "aligned",
         }
+    }
+
+    /// Whether the method acts with a model another method trains (no training of its own).
+    pub fn shares_its_model(self) -> bool {
+        matches!(self, Method::BestOfN | Method::Idql)
     }
 
     /// The name in configs and tables.
@@ -169,6 +179,36 @@ impl<'de> Deserialize<'de> for Perturbation {
             },
             other => Err(serde::de::Error::custom(format!("expected {expected}, got {}", crate::sweep::value_text(&other)))),
         }
+    }
+}
+
+/// The behavior model IDQL draws its candidates from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IdqlModel {
+    /// Diffusion BC's eps-prediction net (IDQL's own choice).
+    #[default]
+    DiffusionBc,
+    /// The behavior BDM that EDA aligns.
+    Behavior,
+}
+
+/// IDQL's policy extraction (Hansen-Estruch et al., 2023), on the run's IQL critic (whose
+/// `critic.expectile` is the tau of the weights).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdqlConfig {
+    /// Candidates per state: 64, as IDQL's offline launcher.
+    pub candidates: usize,
+    /// The model the candidates come from.
+    pub model: IdqlModel,
+    /// The expectile-weighted draw (IDQL's policy) or the argmax of Q.
+    pub selection: IdqlSelection,
+}
+
+impl Default for IdqlConfig {
+    fn default() -> Self {
+        Self { candidates: 64, model: IdqlModel::DiffusionBc, selection: IdqlSelection::Draw }
     }
 }
 
@@ -249,6 +289,8 @@ pub struct LocomotionConfig {
     pub episodes: usize,
     /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
     pub best_of: usize,
+    /// IDQL's candidates and selection.
+    pub idql: IdqlConfig,
     /// The methods to train and evaluate.
     pub methods: Vec<Method>,
     /// A diagnostic move of the BDM's parameters before evaluation (default: none).
@@ -283,6 +325,7 @@ impl Default for LocomotionConfig {
             sampler: DpmSolverConfig::default(),
             episodes: 10,
             best_of: 4,
+            idql: IdqlConfig::default(),
             methods: Method::ALL.to_vec(),
             perturbation: Perturbation::None,
             shuffled_labels: false,
@@ -305,7 +348,7 @@ impl LocomotionConfig {
         if self.k < 2 {
             return fail("k", "must be at least 2".into());
         }
-        for (field, value) in [("episodes", self.episodes), ("best_of", self.best_of), ("gmm_components", self.gmm_components)] {
+        for (field, value) in [("episodes", self.episodes), ("best_of", self.best_of), ("gmm_components", self.gmm_components), ("idql.candidates", self.idql.candidates)] {
             if value == 0 {
                 return fail(field, "must be at least 1".into());
             }
@@ -352,6 +395,14 @@ impl LocomotionConfig {
             return fail("sampler", e.to_string());
         }
         Ok(())
+    }
+
+    /// The cache stage of the model `method` acts with.
+    pub fn model_stage(&self, method: Method) -> &'static str {
+        match (method, self.idql.model) {
+            (Method::Idql, IdqlModel::Behavior) => "behavior",
+            (m, _) => m.model_stage(),
+        }
     }
 
     /// The diffusion nets' sizes for this task.

@@ -1,14 +1,15 @@
 //! The evaluation stage of a locomotion run: each method's policy in the simulator for
 //! `episodes` seeded episodes, all live episodes in one batch. Gaussian BC acts with its mean,
 //! GMM and diffusion BC with a sample, AWR deterministically; best-of-N and the EDA methods take
-//! the best of `best_of` BDM samples by the critic's Q. Diffusion samples are clipped to the
+//! the best of `best_of` BDM samples by the critic's Q; IDQL resamples its candidates with the
+//! critic's expectile weights. Diffusion samples are clipped to the
 //! action box. The cached artifact is the episodes' scores and returns.
 
 use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_align::sample_best_of_n;
-use eda_critic::{Critic, DeterministicPolicy, Iql};
+use eda_critic::{idql_actions, Critic, DeterministicPolicy, Iql};
 use eda_envs::{evaluate, BatchPolicy, EnvError};
 use eda_models::checkpoint;
 use eda_models::{clip_to_box, random_sign_move, sign_randomised_move, Bdm, DpmSolver, EpsNet, GaussianPolicy, Gmm, NoisePredictor};
@@ -16,13 +17,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
-use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
+use crate::locomotion_config::{IdqlModel, LocomotionConfig, Method, Perturbation};
 use crate::locomotion_keys::{stage_seed, Keys};
 use crate::locomotion_plan::Job;
 use crate::locomotion_record::MethodResult;
 use crate::locomotion_runner::LocomotionStages;
 use crate::training_stage::stage_failed;
 use crate::ExperimentError;
+
+/// IDQL's actions for a batch of states, from candidates of one model type.
+type IdqlActor<'a> = dyn Fn(Tensor<2>, &mut ChaCha8Rng) -> Result<Vec<f32>, String> + 'a;
 
 /// A policy that can fail, as the evaluator's `BatchPolicy`.
 struct FallibleActor<F>(F);
@@ -50,7 +54,7 @@ impl LocomotionStages<'_> {
         let task = c.dataset.task;
         let fail = |e: &dyn std::fmt::Display| stage_failed(&format!("eval {method}"), &run.id, e);
         let solver = self.sampler(c).map_err(|e| fail(&e))?;
-        let model_path = cache.path(method.model_stage(), &keys.models[&method], "ckpt");
+        let model_path = cache.path(c.model_stage(method), &keys.models[&method], "ckpt");
         let s = task.observation_dim();
         let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
         let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
@@ -85,6 +89,20 @@ impl LocomotionStages<'_> {
             Method::IqlAwr => {
                 let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
                 evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
+            }
+            Method::Idql => {
+                let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;
+                let mut idql = |model: &IdqlActor<'_>, rng: &mut ChaCha8Rng| {
+                    evaluate(task, &mut FallibleActor(|obs: &[f32], rows| model(states(obs, rows), rng)), &seeds, &mut on_step)
+                };
+                let (n, tau, selection) = (c.idql.candidates, c.critic.expectile, c.idql.selection);
+                if c.idql.model == IdqlModel::Behavior {
+                    let model: Bdm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                    idql(&|s, rng| idql_actions(&model, &solver, &critic, s, n, tau, selection, rng, device).map_err(|e| e.to_string()), &mut rng)
+                } else {
+                    let model: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                    idql(&|s, rng| idql_actions(&model, &solver, &critic, s, n, tau, selection, rng, device).map_err(|e| e.to_string()), &mut rng)
+                }
             }
             _ => {
                 let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;

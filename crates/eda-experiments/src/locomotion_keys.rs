@@ -50,13 +50,15 @@ impl Keys {
         let set = stage_key("alignment_set", &(&behavior, &critic, c.k, c.alignment_fraction, &c.sampler, c.seed));
         let mut models = BTreeMap::new();
         for &method in &c.methods {
-            let stage = method.model_stage();
+            let stage = c.model_stage(method);
             let key = match method {
                 Method::GaussianBc => stage_key(stage, &(&dataset, &c.hidden, &c.pretrain, c.seed)),
                 Method::GmmBc => stage_key(stage, &(&dataset, &c.hidden, c.gmm_components, &c.pretrain, c.seed)),
                 Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
+                Method::Idql if stage == "behavior" => behavior.clone(),
+                Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
                 // Critic labels keep the key they had before shuffling existed.
                 eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
@@ -67,11 +69,12 @@ impl Keys {
         let evals = models
             .iter()
             .map(|(&m, model)| {
-                let uses_critic = matches!(m, Method::BestOfN) || m.alignment_loss().is_some();
+                let uses_critic = matches!(m, Method::BestOfN | Method::Idql) || m.alignment_loss().is_some();
                 let critic_key = uses_critic.then_some(&critic);
                 let best_of = if uses_critic { c.best_of } else { 1 };
                 // Unperturbed evaluations keep the keys they had before perturbations existed.
                 let key = match c.perturbation {
+                    _ if m == Method::Idql => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, &c.idql, c.seed)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };

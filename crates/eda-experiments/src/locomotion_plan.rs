@@ -90,6 +90,10 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
         for &method in methods.iter().filter(|m| matches!(m, Method::GaussianBc | Method::GmmBc | Method::DiffusionBc)) {
             levels[1].push(job(Stage::Baseline(method), &keys.models[&method]));
         }
+        // IDQL's candidates come from diffusion BC, trained here even when its column is not asked for.
+        if methods.contains(&Method::Idql) && run.config.model_stage(Method::Idql) == "diffusion_bc" {
+            levels[1].push(job(Stage::Baseline(Method::DiffusionBc), &keys.models[&Method::Idql]));
+        }
         if methods.iter().any(|m| m.alignment_loss().is_some()) {
             levels[2].push(job(Stage::AlignmentSet, &keys.set));
         }

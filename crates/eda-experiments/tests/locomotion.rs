@@ -81,7 +81,7 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     assert_eq!(std::fs::read(out.join("cache").join(dataset)).unwrap(), std::fs::read(&generated).unwrap(), "the pipeline's dataset differs from eda data generate's");
 
     // K changes the alignment sets, the aligned models and their evaluations, nothing else.
-    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("eval", ".json", 15)];
+    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("eval", ".json", 16)];
     for (stage, ext, n) in expected {
         assert_eq!(count(&names, stage, ext), n, "{stage}: {names:?}");
     }
