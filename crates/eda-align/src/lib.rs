@@ -10,6 +10,7 @@ mod best_of_n;
 pub mod benchmark;
 mod error;
 mod label_statistics;
+mod qgpo;
 mod score_move;
 pub mod toy_pipeline;
 
@@ -19,4 +20,5 @@ pub use alignment_set::AlignmentSet;
 pub use best_of_n::{sample_best_of_n, select_best};
 pub use error::AlignError;
 pub use label_statistics::LabelStatistics;
+pub use qgpo::{cep_loss, train_energy, Guided, QgpoConfig};
 pub use score_move::{score_move, ScoreMoveBin};

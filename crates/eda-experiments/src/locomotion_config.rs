@@ -20,7 +20,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use eda_align::{AlignConfig, LossKind};
+use eda_align::{AlignConfig, LossKind, QgpoConfig};
 use eda_critic::{AwrConfig, IdqlSelection, IqlConfig};
 use eda_envs::{LocomotionTask, Recipe};
 use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
@@ -48,6 +48,9 @@ pub enum Method {
     /// IDQL: N candidates from diffusion BC (or the BDM), one drawn with the expectile
     /// weights of the IQL critic (`idql`).
     Idql,
+    /// QGPO: an energy model fitted by contrastive energy prediction on the alignment set,
+    /// guiding the behavior BDM's sampler (`qgpo`); one sample.
+    Qgpo,
     /// EDA value alignment (M7), best-of-N by Q.
     EdaValue,
     /// EDA preference alignment (M8), best-of-N by Q.
@@ -62,13 +65,14 @@ pub enum Method {
 
 impl Method {
     /// Every method, in table order.
-    pub const ALL: [Method; 11] = [
+    pub const ALL: [Method; 12] = [
         Method::GaussianBc,
         Method::GmmBc,
         Method::DiffusionBc,
         Method::IqlAwr,
         Method::BestOfN,
         Method::Idql,
+        Method::Qgpo,
         Method::EdaValue,
         Method::EdaPreference,
         Method::EdaDpo,
@@ -97,6 +101,7 @@ impl Method {
             Method::DiffusionBc | Method::Idql => "diffusion_bc",
             Method::IqlAwr => "awr",
             Method::BestOfN => "behavior",
+            Method::Qgpo => "qgpo_energy",
             _ => "aligned",
         }
     }
@@ -291,6 +296,8 @@ pub struct LocomotionConfig {
     pub best_of: usize,
     /// IDQL's candidates and selection.
     pub idql: IdqlConfig,
+    /// QGPO's energy model (its net is the BDM's shape) and guidance scale.
+    pub qgpo: QgpoConfig,
     /// The methods to train and evaluate.
     pub methods: Vec<Method>,
     /// A diagnostic move of the BDM's parameters before evaluation (default: none).
@@ -326,6 +333,7 @@ impl Default for LocomotionConfig {
             episodes: 10,
             best_of: 4,
             idql: IdqlConfig::default(),
+            qgpo: QgpoConfig::default(),
             methods: Method::ALL.to_vec(),
             perturbation: Perturbation::None,
             shuffled_labels: false,
@@ -390,6 +398,9 @@ impl LocomotionConfig {
         }
         if let Err(eda_align::AlignError::Config { field, why }) = self.align.validate() {
             return within("align", field, why);
+        }
+        if let Err(eda_align::AlignError::Config { field, why }) = self.qgpo.validate() {
+            return within("qgpo", field, why);
         }
         if let Err(e) = eda_models::DpmSolver::new(self.sampler.clone(), eda_models::VpSchedule::default()) {
             return fail("sampler", e.to_string());

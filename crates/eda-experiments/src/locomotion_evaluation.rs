@@ -2,13 +2,13 @@
 //! `episodes` seeded episodes, all live episodes in one batch. Gaussian BC acts with its mean,
 //! GMM and diffusion BC with a sample, AWR deterministically; best-of-N and the EDA methods take
 //! the best of `best_of` BDM samples by the critic's Q; IDQL resamples its candidates with the
-//! critic's expectile weights. Diffusion samples are clipped to the
+//! critic's expectile weights; QGPO samples the BDM guided by its energy model. Diffusion samples are clipped to the
 //! action box. The cached artifact is the episodes' scores and returns.
 
 use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_align::sample_best_of_n;
+use eda_align::{sample_best_of_n, Guided};
 use eda_critic::{idql_actions, Critic, DeterministicPolicy, Iql};
 use eda_envs::{evaluate, BatchPolicy, EnvError};
 use eda_models::checkpoint;
@@ -89,6 +89,12 @@ impl LocomotionStages<'_> {
             Method::IqlAwr => {
                 let policy: DeterministicPolicy = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
                 evaluate(task, &mut FallibleActor(|obs: &[f32], rows| to_vec(policy.act(states(obs, rows)))), &seeds, &mut on_step)
+            }
+            Method::Qgpo => {
+                let behavior: Bdm = self.load("behavior", &keys.behavior, device).map_err(|e| fail(&e))?;
+                let energy: Bdm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                let guided = Guided { behavior: &behavior, energy: &energy, scale: c.qgpo.scale };
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&guided, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
             }
             Method::Idql => {
                 let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;

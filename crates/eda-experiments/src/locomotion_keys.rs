@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use eda_align::AlignConfig;
+use eda_align::{AlignConfig, QgpoConfig};
 use eda_models::checkpoint::fnv1a64;
 use eda_models::{LearningRateDecay, PretrainConfig};
 use serde::{Deserialize, Serialize};
@@ -59,6 +59,8 @@ impl Keys {
                 Method::BestOfN => behavior.clone(),
                 Method::Idql if stage == "behavior" => behavior.clone(),
                 Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                // The guidance scale is the evaluation's, not the energy model's.
+                Method::Qgpo => stage_key(stage, &(&set, c.task_net(), QgpoConfig { scale: 0.0, ..c.qgpo.clone() }, c.seed)),
                 _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
                 // Critic labels keep the key they had before shuffling existed.
                 eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
@@ -75,6 +77,7 @@ impl Keys {
                 // Unperturbed evaluations keep the keys they had before perturbations existed.
                 let key = match c.perturbation {
                     _ if m == Method::Idql => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, &c.idql, c.seed)),
+                    _ if m == Method::Qgpo => stage_key("eval", &(m, model, &behavior, &c.sampler, c.episodes, c.qgpo.scale, c.seed)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };

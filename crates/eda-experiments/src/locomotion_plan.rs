@@ -28,6 +28,8 @@ pub(crate) enum Stage {
     AlignmentSet,
     /// The behavior BDM aligned by one EDA method (or trained on, `finetune: behavior-cloning`).
     Aligned(Method),
+    /// QGPO's energy model, fitted on the alignment set.
+    QgpoEnergy,
     /// One method's episodes in the simulator.
     Eval(Method),
 }
@@ -43,6 +45,7 @@ impl Stage {
             Stage::Awr => "awr",
             Stage::AlignmentSet => "alignment_set",
             Stage::Aligned(_) => "aligned",
+            Stage::QgpoEnergy => "qgpo_energy",
             Stage::Eval(_) => "eval",
         }
     }
@@ -94,7 +97,7 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
         if methods.contains(&Method::Idql) && run.config.model_stage(Method::Idql) == "diffusion_bc" {
             levels[1].push(job(Stage::Baseline(Method::DiffusionBc), &keys.models[&Method::Idql]));
         }
-        if methods.iter().any(|m| m.alignment_loss().is_some()) {
+        if methods.iter().any(|m| m.alignment_loss().is_some() || *m == Method::Qgpo) {
             levels[2].push(job(Stage::AlignmentSet, &keys.set));
         }
         if let Some(key) = keys.models.get(&Method::IqlAwr) {
@@ -102,6 +105,9 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
         }
         for &method in methods.iter().filter(|m| m.alignment_loss().is_some()) {
             levels[3].push(job(Stage::Aligned(method), &keys.models[&method]));
+        }
+        if let Some(key) = keys.models.get(&Method::Qgpo) {
+            levels[3].push(job(Stage::QgpoEnergy, key));
         }
         for &method in methods {
             levels[4].push(job(Stage::Eval(method), &keys.evals[&method]));

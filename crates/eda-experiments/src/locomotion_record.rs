@@ -142,7 +142,7 @@ impl LocomotionStages<'_> {
         for &method in &c.methods {
             let mut result: MethodResult = read_json(&self.cache.path("eval", &keys.evals[&method], "json"))?;
             // Best-of-n acts with the shared behavior model: no training of its own.
-            result.train_seconds = if method.shares_its_model() { 0.0 } else { self.seconds(method.model_stage(), &keys.models[&method]) };
+            result.train_seconds = if method.shares_its_model() { 0.0 } else { self.seconds(c.model_stage(method), &keys.models[&method]) };
             result.eval_seconds = self.seconds("eval", &keys.evals[&method]);
             // Every method that acts with a BDM: its move from the behavior BDM, measured once.
             if method.alignment_loss().is_some() || method == Method::BestOfN {

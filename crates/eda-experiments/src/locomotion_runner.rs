@@ -111,6 +111,7 @@ impl<'a> LocomotionStages<'a> {
             Stage::Awr => self.awr_stage(job),
             Stage::AlignmentSet => self.alignment_set_stage(job),
             Stage::Aligned(method) => self.aligned_stage(method, job),
+            Stage::QgpoEnergy => self.qgpo_energy_stage(job),
             Stage::Eval(method) => self.eval_stage(method, job),
         }
     }

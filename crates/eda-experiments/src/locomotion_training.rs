@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use burn::module::Module;
-use eda_align::{align, AlignmentSet};
+use eda_align::{align, train_energy, AlignmentSet};
 use eda_critic::{advantage_weights, train_awr, train_iql, DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlNetConfig};
 use eda_data::fraction_subset;
 use eda_models::checkpoint::{self, Checkpointable};
@@ -197,6 +197,23 @@ impl LocomotionStages<'_> {
                     set.values.chunks_mut(set.k).for_each(|labels| labels.shuffle(&mut rng));
                 }
                 align(behavior, &set, &config, stage_seed(c.seed, &format!("align-{method}")), device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string())
+            }),
+        )
+    }
+
+    /// Level 4: QGPO's energy model, a fresh BDM-shaped net fitted by CEP on the alignment set.
+    pub(crate) fn qgpo_energy_stage(&self, Job { key, run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
+        let c = &run.config;
+        let device = &self.train_device;
+        let training = TrainingStage { cache: &self.cache, log: self.log, name: "qgpo_energy", key, run: &run.id };
+        training.run_any(
+            format!("{} qgpo energy", c.dataset),
+            c.qgpo.steps,
+            Box::new(move |checkpoint, on_step| {
+                let set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+                let seed = stage_seed(c.seed, "qgpo_energy");
+                let energy = Bdm::new(BdmConfig { net: c.task_net(), schedule: VpSchedule::default() }, seed, device).map_err(|e| e.to_string())?;
+                train_energy(energy, &set, &c.qgpo, seed, device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string())
             }),
         )
     }

@@ -47,6 +47,7 @@ locomotion:
   awr: {steps: 100, batch_size: 64}
   alignment_fraction: 0.05
   align: {steps: 30, batch_states: 16, beta: 1.0}
+  qgpo: {steps: 30, batch_states: 16}
   sampler: {steps: 6}
   episodes: 2
 dataset_overrides:
@@ -80,8 +81,9 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     let dataset = names.iter().find(|n| n.starts_with("dataset-") && n.ends_with(".parquet")).expect("a cached dataset");
     assert_eq!(std::fs::read(out.join("cache").join(dataset)).unwrap(), std::fs::read(&generated).unwrap(), "the pipeline's dataset differs from eda data generate's");
 
-    // K changes the alignment sets, the aligned models and their evaluations, nothing else.
-    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("eval", ".json", 16)];
+    // K changes the alignment sets, the models fitted on them (aligned BDMs, QGPO's energy)
+    // and their evaluations, nothing else.
+    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("qgpo_energy", ".ckpt", 2), ("eval", ".json", 18)];
     for (stage, ext, n) in expected {
         assert_eq!(count(&names, stage, ext), n, "{stage}: {names:?}");
     }
@@ -105,7 +107,7 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     }
     // Methods that do not depend on K were evaluated once: the same scores in both runs.
     for (a, b) in records[0].methods.iter().zip(&records[1].methods) {
-        if a.method.alignment_loss().is_none() {
+        if a.method.alignment_loss().is_none() && a.method != Method::Qgpo {
             assert_eq!(a.scores, b.scores, "{}", a.method);
         }
     }
