@@ -75,3 +75,42 @@ fn guided_samples_have_the_tilted_mean() {
     let [x0, _] = guided_mean(&energy, 0.0, &device);
     assert!(x0.abs() < 0.05, "scale 0 samples the behavior: mean {x0:.3}");
 }
+
+/// On a toy task with exact energies (TOY.md), guided samples close the mean-energy gap to
+/// the target mu exp(e) as EDA's do (tests/aligner.rs asserts >= 0.8 there), and the flipped
+/// guidance moves the samples the other way. The TV to the target is printed.
+#[test]
+fn qgpo_guidance_closes_the_mean_energy_gap_on_moons() {
+    use burn::module::Module;
+    use eda_align::toy_pipeline::{measure, pretrain_toy_behavior, toy_alignment_set, toy_dataset, toy_reference, ToyConfig};
+    use eda_data::ToyTask;
+
+    let (device, train) = (Device::flex(), Device::flex().autodiff());
+    let mut config = ToyConfig { task: ToyTask::Moons, dataset_size: 200_000, alignment_groups: 20_000, eval_samples: 30_000, reference_size: 300_000, ..ToyConfig::default() };
+    config.net = NetConfig { action_width: 32, hidden: 64, blocks: 2, expansion: 2, dropout: 0.0, ..NetConfig::toy() };
+    config.pretrain.steps = 1500;
+    config.align.beta = 1.0;
+    let behavior = pretrain_toy_behavior(&config, &toy_dataset(&config).unwrap(), &train, None, |_, _| {}).unwrap().valid();
+    let set = toy_alignment_set(&config).unwrap();
+    let energy = Bdm::new(BdmConfig { net: config.net.clone(), schedule: VpSchedule::default() }, 8, &train).unwrap();
+    let qgpo = QgpoConfig { beta_q: config.align.alpha / config.align.beta, learning_rate: 1e-3, steps: 1000, ..QgpoConfig::default() };
+    let energy = train_energy(energy, &set, &qgpo, 2, &train, None, |_, _| {}).unwrap().valid();
+    let solver = DpmSolver::new(config.sampler.clone(), VpSchedule::default()).unwrap();
+    let sample = |scale: f64| {
+        let guided = Guided { behavior: &behavior, energy: &energy, scale };
+        let x = solver.sample(&guided, None, config.eval_samples, 1, &mut ChaCha8Rng::seed_from_u64(11), &device).unwrap();
+        x.into_data().try_into_vec::<f32>().unwrap()
+    };
+    let reference = toy_reference(&config).unwrap();
+    let target = Some(config.reweighting());
+    let (unguided, guided, flipped) = (measure(&reference, target, &sample(0.0), 1), measure(&reference, target, &sample(1.0), 1), measure(&reference, target, &sample(-1.0), 1));
+    let gap = |m: &eda_align::toy_pipeline::ToyMeasurement| (m.mean_energy - unguided.mean_energy) / (m.target_mean_energy - unguided.mean_energy);
+    eprintln!(
+        "moons, target mu exp(e): energy behavior {:.3} / guided {:.3} / target {:.3}, gap closed {:.2}; TV to target behavior {:.3}, guided {:.3} (floor {:.3}); flipped guidance closes {:.2}",
+        unguided.mean_energy, guided.mean_energy, guided.target_mean_energy, gap(&guided), unguided.tv, guided.tv, guided.noise_floor, gap(&flipped)
+    );
+    // 1.28 measured: the energy overshoots a little; twice the guidance would overshoot more.
+    assert!((0.7..1.6).contains(&gap(&guided)), "QGPO closed {:.2} of the gap", gap(&guided));
+    assert!(gap(&flipped) < 0.0, "flipped guidance closed {:.2} of the gap", gap(&flipped));
+    assert!(guided.tv < unguided.tv, "guided TV {:.3} not below the behavior's {:.3}", guided.tv, unguided.tv);
+}
