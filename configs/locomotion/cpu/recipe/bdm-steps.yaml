@@ -4,10 +4,11 @@
 # much (52.5 against 54.1, diagnostics/hopper-medium-bdm-steps.yaml). Question: does the
 # recipe (matched_tilt 0.5, ema 0.995, 1500 steps) keep improving on the BDM when the BDM is
 # trained as long as diffusion BC needs, and does it then reach diffusion BC? The critic is
-# the table's (its key does not depend on the pretraining). 3 seeds x 10 episodes.
+# the table's (its key does not depend on the pretraining). The two hopper rows, where the
+# BDM's gap to diffusion BC is largest, to fit one session. 3 seeds x 10 episodes.
 include: ../table.yaml
 name: locomotion-cpu-recipe-bdm-steps
-datasets: [hopper-medium-replay, hopper-medium, walker2d-medium-replay, halfcheetah-medium-replay]
+datasets: [hopper-medium-replay, hopper-medium]
 locomotion:
   methods: [diffusion-bc, best-of-n, eda-value]
   pretrain: {steps: 25000}
