@@ -15,10 +15,12 @@ use crate::{Critic, CriticError, Iql};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum IdqlSelection {
-    /// A draw with the expectile weights: a sample of the critic's implied policy.
+    /// A draw with the expectile weights: a sample of the critic's implied policy (the
+    /// release's `sample_implicit_policy`).
     #[default]
     Draw,
-    /// The candidate of highest Q (the greedy variant; best-of-N by Q).
+    /// The candidate of highest Q: best-of-N by Q (the release's `eval_actions`, what its
+    /// training script evaluates with).
     Argmax,
 }
 
