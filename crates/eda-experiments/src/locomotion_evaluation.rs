@@ -2,8 +2,9 @@
 //! `episodes` seeded episodes, all live episodes in one batch. Gaussian BC acts with its mean,
 //! GMM and diffusion BC with a sample, AWR deterministically; best-of-N and the EDA methods take
 //! the best of `best_of` BDM samples by the critic's Q; IDQL resamples its candidates with the
-//! critic's expectile weights; QGPO samples the BDM guided by its energy model. Diffusion samples are clipped to the
-//! action box. The cached artifact is the episodes' scores and returns.
+//! critic's expectile weights; QGPO samples the BDM guided by its energy model. Diffusion
+//! samples are clipped to the action box. The cached artifact is the episodes' scores and
+//! returns.
 
 use std::time::Instant;
 
