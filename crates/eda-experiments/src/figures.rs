@@ -75,6 +75,13 @@ fn draw_density<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, 
     Ok(())
 }
 
+/// A toy column's tilt `mu exp(alpha e / beta)` in a title: `β=0.3` at alpha 1, else both, to
+/// three decimals.
+fn tilt_label(alpha: f64, beta: f64) -> String {
+    let short = |x: f64| format!("{}", (x * 1000.0).round() / 1000.0);
+    if alpha == 1.0 { format!("β={}", short(beta)) } else { format!("α={} β={}", short(alpha), short(beta)) }
+}
+
 /// Panels of the toy grid: per task (row), the column titles and their densities.
 fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, Density)>)>, ExperimentError> {
     let mut rows: BTreeMap<usize, (ToyTask, Vec<(String, Density)>)> = BTreeMap::new();
@@ -90,11 +97,12 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
         }
         let reference = c.task.sample(c.reference_size, &mut ChaCha8Rng::seed_from_u64(c.seed + 1));
         let weights = Reweighting { alpha: c.align.alpha, beta: c.align.beta }.weights(&reference.energies);
-        entry.1.push((format!("target β={}", c.align.beta), Density::new(&reference.points, Some(&weights))));
-        // Columns that share a beta differ in the other swept fields: name them.
-        let others: String = record.swept.iter().filter(|(k, _)| k.as_str() != "align.beta").map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
+        let tilt = tilt_label(c.align.alpha, c.align.beta);
+        entry.1.push((format!("target {tilt}"), Density::new(&reference.points, Some(&weights))));
+        // Columns that share a tilt differ in the other swept fields: name them.
+        let others: String = record.swept.iter().filter(|(k, _)| !matches!(k.as_str(), "align.beta" | "align.alpha")).map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
         let aligned = read_points(&record.aligned_samples, c.eval_samples)?;
-        entry.1.push((format!("aligned β={}{others}", c.align.beta), Density::new(&aligned, None)));
+        entry.1.push((format!("aligned {tilt}{others}"), Density::new(&aligned, None)));
     }
     Ok(rows.into_values().collect())
 }
