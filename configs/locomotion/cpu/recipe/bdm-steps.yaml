@@ -5,7 +5,8 @@
 # recipe (matched_tilt 0.5, ema 0.995, 1500 steps) keep improving on the BDM when the BDM is
 # trained as long as diffusion BC needs, and does it then reach diffusion BC? The critic is
 # the table's (its key does not depend on the pretraining). The two hopper rows, where the
-# BDM's gap to diffusion BC is largest, to fit one session. 3 seeds x 10 episodes.
+# BDM's gap to diffusion BC is largest. 3 seeds x 10 episodes. Not run yet: there is no
+# results folder for it (about 30 minutes on two cores from the table's cache).
 include: ../table.yaml
 name: locomotion-cpu-recipe-bdm-steps
 datasets: [hopper-medium-replay, hopper-medium]
