@@ -1,7 +1,8 @@
 //! QGPO's energy guidance against a closed form: behavior mu = N(0, I) in 2D (its score is
 //! exact, `-a_t` at every t under the VP schedule) and Q(a) = w . a. The target
 //! mu exp(beta_q Q) is N(beta_q w, I), so guided samples at scale 1 must have mean beta_q w; a
-//! flipped sign gives -beta_q w, scale 0 the behavior's 0, scale 2 twice the shift.
+//! flipped sign gives -beta_q w, scale 0 the behavior's 0, scale 2 twice the shift. Also: the
+//! CEP loss in closed form, QGPO on a toy with exact energies, and a killed fit resumed.
 
 use burn::tensor::{Device, Tensor};
 use eda_align::{cep_loss, train_energy, AlignmentSet, Guided, QgpoConfig};
@@ -113,4 +114,26 @@ fn qgpo_guidance_closes_the_mean_energy_gap_on_moons() {
     assert!((0.7..1.6).contains(&gap(&guided)), "QGPO closed {:.2} of the gap", gap(&guided));
     assert!(gap(&flipped) < 0.0, "flipped guidance closed {:.2} of the gap", gap(&flipped));
     assert!(guided.tv < unguided.tv, "guided TV {:.3} not below the behavior's {:.3}", guided.tv, unguided.tv);
+}
+
+#[test]
+fn a_killed_energy_fit_resumes_to_the_uninterrupted_weights() {
+    use burn::module::Module;
+    let device = Device::flex().autodiff();
+    let set = linear_q_set(64, 8, &mut ChaCha8Rng::seed_from_u64(1));
+    let net = NetConfig { action_width: 16, hidden: 48, blocks: 1, expansion: 2, dropout: 0.0, ..NetConfig::toy() };
+    let fresh = || Bdm::new(BdmConfig { net: net.clone(), schedule: VpSchedule::default() }, 2, &device).unwrap();
+    let config = QgpoConfig { learning_rate: 1e-2, batch_states: 16, steps: 12, ..QgpoConfig::default() };
+    let dir = std::env::temp_dir().join(format!("eda-qgpo-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let checkpoint = eda_models::TrainingCheckpoint { path: dir.join("energy.partial"), every: 5, stop: None };
+    let run = |checkpoint: Option<&eda_models::TrainingCheckpoint>, kill_at: usize| train_energy(fresh(), &set, &config, 3, &device, checkpoint, |step, _| assert!(step < kill_at, "killed"));
+    let bytes = |m: &Bdm| m.clone().into_record().into_bytes().unwrap().to_vec();
+    let whole = run(None, usize::MAX).unwrap();
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(Some(&checkpoint), 7)));
+    assert!(killed.is_err() && checkpoint.path.exists());
+    let resumed = run(Some(&checkpoint), usize::MAX).unwrap();
+    assert!(!checkpoint.path.exists(), "the state file is removed at the end");
+    assert_eq!(bytes(&resumed), bytes(&whole));
+    assert_ne!(bytes(&whole), bytes(&fresh()));
 }
