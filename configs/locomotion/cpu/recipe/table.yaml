@@ -8,6 +8,8 @@
 # are left out to fit the table's wall-time budget. 3 seeds x 10 episodes, best-of-4 by Q for
 # best-of-n and EDA.
 include: ../table.yaml
+# Eight of the nine rows: halfcheetah-medium-expert did not fit session 16 and is the next to add.
+datasets: [halfcheetah-medium, halfcheetah-medium-replay, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 name: locomotion-recipe
 locomotion:
   methods: [gaussian-bc, gmm-bc, diffusion-bc, iql-awr, best-of-n, idql, qgpo, eda-value, eda-preference]
