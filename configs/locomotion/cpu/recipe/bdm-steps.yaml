@@ -4,12 +4,12 @@
 # much (52.5 against 54.1, diagnostics/hopper-medium-bdm-steps.yaml). Question: does the
 # recipe (matched_tilt 0.5, ema 0.995, 1500 steps) keep improving on the BDM when the BDM is
 # trained as long as diffusion BC needs, and does it then reach diffusion BC? The critic is
-# the table's (its key does not depend on the pretraining). The two hopper rows, where the
-# BDM's gap to diffusion BC is largest. 3 seeds x 10 episodes. Not run yet: there is no
-# results folder for it (about 30 minutes on two cores from the table's cache).
+# the table's (its key does not depend on the pretraining). hopper-medium-replay, where the
+# critic ranks candidates the right way (best-of-4 above plain sampling); hopper-medium is the
+# next row to add. 3 seeds x 10 episodes.
 include: ../table.yaml
 name: locomotion-cpu-recipe-bdm-steps
-datasets: [hopper-medium-replay, hopper-medium]
+datasets: [hopper-medium-replay]
 locomotion:
   methods: [diffusion-bc, best-of-n, eda-value]
   pretrain: {steps: 25000}
