@@ -325,16 +325,7 @@ pub fn align_with(
     checkpoint: Option<&TrainingCheckpoint>,
     mut on_step: impl FnMut(usize, f64),
 ) -> Result<Bdm, AlignError> {
-    set.validate()?;
-    let net = &behavior.config().net;
-    if (net.action_dim, net.state_dim) != (set.action_dim, set.state_dim) {
-        return Err(AlignError::Invalid {
-            what: format!(
-                "alignment set has |A| = {}, |S| = {}; the behavior model was built for |A| = {}, |S| = {}",
-                set.action_dim, set.state_dim, net.action_dim, net.state_dim
-            ),
-        });
-    }
+    set.validate_for(&behavior.config().net, "behavior model")?;
     let schedule = behavior.config().schedule;
     let config = &config.matched_to(set)?;
     let mut aligner = Aligner::new(behavior, config.clone())?;

@@ -4,7 +4,7 @@
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_critic::Critic;
 use eda_data::ToyTask;
-use eda_models::{DpmSolver, NoisePredictor};
+use eda_models::{DpmSolver, NetConfig, NoisePredictor};
 use rand::Rng;
 
 use crate::AlignError;
@@ -62,6 +62,18 @@ impl AlignmentSet {
         }
         if self.actions.iter().chain(&self.values).chain(&self.states).any(|v| !v.is_finite()) {
             return fail("NaN or infinite entries".into());
+        }
+        Ok(())
+    }
+
+    /// [`Self::validate`], and that a model built for `net` (named `model` in the error) takes
+    /// this set's candidates and states.
+    pub fn validate_for(&self, net: &NetConfig, model: &str) -> Result<(), AlignError> {
+        self.validate()?;
+        if (net.action_dim, net.state_dim) != (self.action_dim, self.state_dim) {
+            return Err(AlignError::Invalid {
+                what: format!("alignment set has |A| = {}, |S| = {}; the {model} was built for |A| = {}, |S| = {}", self.action_dim, self.state_dim, net.action_dim, net.state_dim),
+            });
         }
         Ok(())
     }

@@ -82,13 +82,7 @@ pub fn train_energy(
     mut on_step: impl FnMut(usize, f64),
 ) -> Result<Bdm, AlignError> {
     config.validate()?;
-    set.validate()?;
-    let net = &energy.config().net;
-    if (net.action_dim, net.state_dim) != (set.action_dim, set.state_dim) {
-        return Err(AlignError::Invalid {
-            what: format!("alignment set has |A| = {}, |S| = {}; the energy net was built for |A| = {}, |S| = {}", set.action_dim, set.state_dim, net.action_dim, net.state_dim),
-        });
-    }
+    set.validate_for(&energy.config().net, "energy net")?;
     let schedule = energy.config().schedule;
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));

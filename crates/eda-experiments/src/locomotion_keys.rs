@@ -54,11 +54,11 @@ impl Keys {
             let key = match method {
                 Method::GaussianBc => stage_key(stage, &(&dataset, &c.hidden, &c.pretrain, c.seed)),
                 Method::GmmBc => stage_key(stage, &(&dataset, &c.hidden, c.gmm_components, &c.pretrain, c.seed)),
-                Method::DiffusionBc => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                // IDQL's candidates come from the BDM or from diffusion BC's own model.
+                Method::Idql if stage == "behavior" => behavior.clone(),
+                Method::DiffusionBc | Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
-                Method::Idql if stage == "behavior" => behavior.clone(),
-                Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
                 // The guidance scale is the evaluation's, not the energy model's.
                 Method::Qgpo => stage_key(stage, &(&set, c.task_net(), QgpoConfig { scale: 0.0, ..c.qgpo.clone() }, c.seed)),
                 _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
