@@ -16,5 +16,5 @@ rm -rf gpu-bundle && mkdir -p gpu-bundle/lib
 strip -o gpu-bundle/eda "$target/release/eda"
 gzip -9 gpu-bundle/eda
 cp -L "$(ldconfig -p | awk '/libvulkan.so.1 / {print $NF; exit}')" gpu-bundle/lib/libvulkan.so.1
-cp scripts/gpu/run.sh scripts/gpu/torch_bench.py gpu-bundle/
+cp scripts/gpu/run.sh scripts/bench/torch_bench.py gpu-bundle/
 echo "bundle: gpu-bundle/ ready ($(du -sh gpu-bundle | cut -f1))"

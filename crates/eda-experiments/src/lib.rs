@@ -34,6 +34,7 @@ pub mod progress_log;
 pub mod slurm;
 pub mod sweep;
 pub mod termination;
+pub mod torch_comparison;
 pub mod toy_runner;
 pub mod training_stage;
 mod worker_pool;

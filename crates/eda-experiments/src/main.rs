@@ -93,6 +93,11 @@ enum Command {
         /// With --stages: steps per stage.
         #[arg(long, default_value_t = 1000)]
         steps: usize,
+        /// Instead: the same workloads in PyTorch (scripts/bench/torch_bench.py, installed into
+        /// .deps/torch on first use) beside eda's, at 1 and 2 threads, with the ratios. Run
+        /// from the repository root.
+        #[arg(long, conflicts_with = "stages")]
+        compare_torch: bool,
     },
 }
 
@@ -290,8 +295,9 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
             eda_experiments::sac_job::run_sac_job(&env, &config, seed, &out, &burn::tensor::Device::flex())
         }
         Command::Slurm(args) => slurm(args),
+        Command::Bench { device, compare_torch: true, .. } => compare_torch(&device),
         Command::Bench { device, stages: None, .. } => bench(&device),
-        Command::Bench { device, stages: Some(config), steps } => stage_bench(&config, steps, &device),
+        Command::Bench { device, stages: Some(config), steps, .. } => stage_bench(&config, steps, &device),
     }
 }
 
@@ -511,6 +517,7 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
         let sampler = eda_models::DpmSolverConfig { clip: None, ..c.sampler.clone() };
         let rows = vec![
             eda_models::benchmark::bdm_train_step(&net, c.pretrain.batch_size, &device),
+            eda_models::benchmark::bdm_train_step_unfused(&net, c.pretrain.batch_size, &device),
             eda_models::benchmark::eps_net_train_step(&net, c.pretrain.batch_size, &device),
             eda_align::benchmark::alignment_step(&net, c.align.batch_states, c.k, &device),
             eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
@@ -528,6 +535,13 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
         let rate = row.rate.map(|(v, unit)| format!("{v:.0} {unit}")).unwrap_or_default();
         println!("| {} | {:.3} | {rate} |", row.name, row.seconds);
     }
+    Ok(())
+}
+
+/// `eda bench --compare-torch`.
+fn compare_torch(name: &str) -> Result<(), ExperimentError> {
+    let device = eda_models::device_from_name(name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+    print!("{}", eda_experiments::torch_comparison::compare(std::path::Path::new("."), &[1, 2], &device)?);
     Ok(())
 }
 

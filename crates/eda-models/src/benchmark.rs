@@ -78,6 +78,7 @@ pub fn gemm_rate(m: usize, k: usize, n: usize, device: &Device) -> BenchRow {
 /// denoising loss of a batch (with the model's own dropout masks).
 fn time_train_step<M: Module>(
     model: M,
+    mut adam: Adam,
     net: &NetConfig,
     batch: usize,
     device: &Device,
@@ -85,7 +86,6 @@ fn time_train_step<M: Module>(
 ) -> f64 {
     let schedule = Default::default();
     let mut model = Some(model);
-    let mut adam = Adam::new(3e-4);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     time_median(2, 7, || {
         let m = model.take().unwrap();
@@ -99,9 +99,19 @@ fn time_train_step<M: Module>(
 
 /// One BDM update (M4 through the explicit action-gradient, Adam) at `batch`.
 pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    bdm_train_step_with(net, batch, Adam::new(3e-4), device)
+}
+
+/// [`bdm_train_step`] with burn's unfused Adam ([`Adam::unfused`]), for the A/B row.
+pub fn bdm_train_step_unfused(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    let row = bdm_train_step_with(net, batch, Adam::unfused(3e-4), device);
+    BenchRow { name: format!("{}, burn's unfused Adam", row.name), ..row }
+}
+
+fn bdm_train_step_with(net: &NetConfig, batch: usize, adam: Adam, device: &Device) -> BenchRow {
     let ad = device.clone().autodiff();
     let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
-    let millis = time_train_step(model, net, batch, &ad, |m, noised, rng| {
+    let millis = time_train_step(model, adam, net, batch, &ad, |m, noised, rng| {
         m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
     });
     let gflop = 6.0 * (forward_macs(net, 1) + vjp_macs(net)) * batch as f64 / 1e9;
@@ -112,29 +122,45 @@ pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRo
 pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
     let ad = device.clone().autodiff();
     let model = EpsNet::new(EpsNetConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
-    let millis = time_train_step(model, net, batch, &ad, |m, noised, rng| {
+    let millis = time_train_step(model, Adam::new(3e-4), net, batch, &ad, |m, noised, rng| {
         m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
     });
     let gflop = 6.0 * forward_macs(net, net.action_dim) * batch as f64 / 1e9;
     BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
 }
 
-/// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM.
+/// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM (the
+/// sampler's pieces, [`DpmSolver::sample`]).
 pub fn bdm_sampling(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
+    sampling_row(net, states, per_state, solver, device, false)
+}
+
+/// [`bdm_sampling`] as one piece ([`DpmSolver::solve`] on the whole batch), for the A/B row.
+pub fn bdm_sampling_one_piece(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
+    let row = sampling_row(net, states, per_state, solver, device, true);
+    BenchRow { name: format!("{}, one piece", row.name), ..row }
+}
+
+fn sampling_row(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device, one_piece: bool) -> BenchRow {
     let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, device).expect("valid").valid();
     let dpm = DpmSolver::new(solver.clone(), Default::default()).expect("valid solver");
     let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let n = states * per_state;
     let s: Option<Tensor<2>> = (net.state_dim > 0).then(|| standard_normal(states, net.state_dim, &mut rng, device));
     let millis = time_median(1, 3, || {
-        let _ = dpm.sample(&model, s.clone(), states, per_state, &mut rng, device).expect("shapes").into_data();
+        let _ = if one_piece {
+            let repeated = s.clone().map(|s| s.unsqueeze_dim::<3>(1).repeat_dim(1, per_state).reshape([n, net.state_dim]));
+            dpm.solve(&model, standard_normal(n, net.action_dim, &mut rng, device), repeated).into_data()
+        } else {
+            dpm.sample(&model, s.clone(), states, per_state, &mut rng, device).expect("shapes").into_data()
+        };
     });
-    let n = (states * per_state) as f64;
-    let gflop = 2.0 * (forward_macs(net, 1) + vjp_macs(net)) * n * solver.steps as f64 / 1e9;
+    let gflop = 2.0 * (forward_macs(net, 1) + vjp_macs(net)) * n as f64 * solver.steps as f64 / 1e9;
     BenchRow {
         name: format!("BDM sampling {states} states x {per_state} actions, {} NFE", solver.steps),
         millis,
         gflop,
-        throughput: Some((n / (millis / 1e3), "actions/s")),
+        throughput: Some((n as f64 / (millis / 1e3), "actions/s")),
     }
 }
 
@@ -145,10 +171,12 @@ pub fn reference_table(device: &Device) -> Vec<BenchRow> {
         gemm_rate(2048, 256, 1024, device),
         gemm_rate(256, 256, 1024, device),
         bdm_train_step(&net, 256, device),
+        bdm_train_step_unfused(&net, 256, device),
         bdm_train_step(&net, 2048, device),
         eps_net_train_step(&net, 256, device),
         eps_net_train_step(&net, 2048, device),
         bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),
+        bdm_sampling_one_piece(&net, 256, 16, &DpmSolverConfig::default(), device),
     ]
 }
 
@@ -184,4 +212,44 @@ pub fn agreement_with_flex(net: &NetConfig, rows: usize, device: &Device) -> (f6
         a.iter().zip(b).map(|(x, y)| ((x - y).abs() / x.abs().max(1e-3 * scale)) as f64).fold(0.0, f64::max)
     };
     (worst(&reference.0, &other.0), worst(&reference.1, &other.1))
+}
+
+/// This core's measured f32 FMA peak in GFLOP/s: 12 independent 8-lane AVX2 FMA chains (enough
+/// to cover the FMA latency on two pipes) over registers only, so nothing but the FMA units is
+/// timed. `None` where the CPU has no AVX2 + FMA.
+pub fn fma_peak_gflops() -> Option<f64> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            let iterations = 20_000_000u64;
+            // SAFETY: the features the function enables were detected just above.
+            let seconds = (0..5).map(|_| unsafe { fma_chains(iterations) }).fold(f64::INFINITY, f64::min);
+            return Some(12.0 * 8.0 * 2.0 * iterations as f64 / seconds / 1e9);
+        }
+    }
+    None
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn fma_chains(iterations: u64) -> f64 {
+    use std::arch::x86_64::*;
+    let (x, y) = (_mm256_set1_ps(0.999_999), _mm256_set1_ps(1e-7));
+    let mut acc = [_mm256_set1_ps(1.0); 12];
+    let start = Instant::now();
+    for _ in 0..iterations {
+        for a in acc.iter_mut() {
+            *a = _mm256_fmadd_ps(*a, x, y);
+        }
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let mut sum = 0.0;
+    for a in acc {
+        let mut lanes = [0.0f32; 8];
+        // SAFETY: `lanes` holds the 8 f32 the unaligned store writes.
+        unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), a) };
+        sum += lanes.iter().sum::<f32>();
+    }
+    std::hint::black_box(sum);
+    seconds
 }

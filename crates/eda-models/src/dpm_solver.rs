@@ -48,6 +48,10 @@ impl Default for DpmSolverConfig {
     }
 }
 
+/// Rows per piece of `DpmSolver::solve_in_chunks`: 512 rows of the 1024-wide inner layer
+/// are 2 MB, and at 4096 rows it timed best of 128, 256, 512 and 1024 on two cores.
+const CHUNK_ROWS: usize = 512;
+
 /// The solver: a config plus the schedule its models were trained under.
 #[derive(Debug, Clone)]
 pub struct DpmSolver {
@@ -114,6 +118,7 @@ impl DpmSolver {
 
     /// Draws `per_state` actions for each row of `states` (`[B, |S|]`, or `None` and `batch`
     /// rows for a state-free model). Returns `[B * per_state, |A|]`, rows grouped by state.
+    /// Solved in pieces ([`DpmSolver::solve_in_chunks`]).
     pub fn sample(
         &self,
         model: &impl NoisePredictor,
@@ -156,11 +161,33 @@ impl DpmSolver {
             }
         }
         let x = standard_normal(batch * per_state, action_dim, rng, device);
-        let x = self.solve(model, x, states);
+        let x = self.solve_in_chunks(model, x, states);
         Ok(match &self.config.clip {
             Some((low, high)) => clip_to_box(x, low, high),
             None => x,
         })
+    }
+
+    /// [`DpmSolver::solve`] on pieces of 512 rows, in parallel on the current rayon
+    /// pool. Every row's trajectory depends on that row alone and a GEMM's rows do not depend on
+    /// the other rows, so the result is `solve`'s bit for bit (tested); a piece's activations
+    /// stay in cache and a lone run uses both cores (issue 26: 2.2x on two cores at 4096 rows).
+    pub fn solve_in_chunks(&self, model: &impl NoisePredictor, x: Tensor<2>, states: Option<Tensor<2>>) -> Tensor<2> {
+        use rayon::prelude::*;
+        let [rows, action_dim] = x.dims();
+        if rows <= CHUNK_ROWS {
+            return self.solve(model, x, states);
+        }
+        let pieces: Vec<(Tensor<2>, Option<Tensor<2>>)> = (0..rows)
+            .step_by(CHUNK_ROWS)
+            .map(|start| {
+                let range = start..(start + CHUNK_ROWS).min(rows);
+                let s = states.as_ref().map(|s| s.clone().slice([range.clone(), 0..s.dims()[1]]));
+                (x.clone().slice([range, 0..action_dim]), s)
+            })
+            .collect();
+        let solved: Vec<Tensor<2>> = pieces.into_par_iter().map(|(x, s)| self.solve(model, x, s)).collect();
+        Tensor::cat(solved, 0)
     }
 
     /// Integrates from `x` at `t = 1` to `t_end`.

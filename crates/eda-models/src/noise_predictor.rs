@@ -4,7 +4,8 @@ use burn::tensor::Tensor;
 
 /// A diffusion model seen through its noise prediction. Both the [`crate::Bdm`] (through its
 /// action-gradient, M3) and the plain [`crate::EpsNet`] implement it, so they share one sampler.
-pub trait NoisePredictor {
+/// `Sync`, since the sampler solves pieces of a batch on several threads.
+pub trait NoisePredictor: Sync {
     /// |A|.
     fn action_dim(&self) -> usize;
     /// |S|, 0 for a state-free model.

@@ -171,3 +171,25 @@ fn evaluation_budget_is_split_as_in_the_reference() {
         }
     }
 }
+
+/// The sampler solves a batch in pieces on several threads; every row must come out bit for
+/// bit as one `solve` of the whole batch gives it (a BDM at the reference width, so the pieces'
+/// GEMMs are the real ones; 1300 rows: two full pieces and a ragged one).
+#[test]
+fn pieces_on_two_threads_give_the_whole_batch_bit_for_bit() {
+    use burn::module::Module;
+    use eda_models::{standard_normal, Bdm, BdmConfig, NetConfig};
+    let device = Device::flex();
+    let net = NetConfig { action_dim: 3, state_dim: 11, ..NetConfig::default() };
+    let model = Bdm::new(BdmConfig { net, ..Default::default() }, 7, &device.clone().autodiff()).unwrap().valid();
+    let dpm = DpmSolver::new(DpmSolverConfig { steps: 4, ..DpmSolverConfig::default() }, VpSchedule::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let states = standard_normal(1300, 11, &mut rng, &device);
+    let x = standard_normal(1300, 3, &mut rng, &device);
+    let whole: Vec<u32> = dpm.solve(&model, x.clone(), Some(states.clone())).into_data().iter::<f32>().map(f32::to_bits).collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let pieces: Vec<u32> = pool.install(|| dpm.solve_in_chunks(&model, x, Some(states))).into_data().iter::<f32>().map(f32::to_bits).collect();
+    assert_eq!(pieces.len(), 1300 * 3);
+    let differing = whole.iter().zip(&pieces).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "{differing} of {} values differ", whole.len());
+}
