@@ -285,8 +285,7 @@ fn run(cli: Cli) -> Result<(), ExperimentError> {
         Command::Data { command } => data(command),
         Command::Critic { data, config, seed, out, device } => {
             let job = eda_experiments::critic_job::CriticJob::load(config.as_deref())?;
-            let device = eda_models::device_from_name(&device)
-                .map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+            let device = device_flag(&device)?;
             eda_experiments::critic_job::run_critic_job(&data, &job, seed, &out, &device).map(|_| ())
         }
         #[cfg(feature = "mujoco")]
@@ -496,9 +495,14 @@ fn data(command: DataCommand) -> Result<(), ExperimentError> {
     }
 }
 
+/// The device named by a `--device` flag (a config error naming the flag if unknown).
+fn device_flag(name: &str) -> Result<burn::tensor::Device, ExperimentError> {
+    eda_models::device_from_name(name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })
+}
+
 /// `eda bench`: the speed tables of this machine, one run.
 fn bench(name: &str) -> Result<(), ExperimentError> {
-    let device = eda_models::device_from_name(name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+    let device = device_flag(name)?;
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     println!("eda benchmark (models, critic, alignment), device {name}, {threads} hardware threads\n");
     if name != "flex" {
@@ -540,7 +544,7 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
 
 /// `eda bench --compare-torch`.
 fn compare_torch(name: &str) -> Result<(), ExperimentError> {
-    let device = eda_models::device_from_name(name).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+    let device = device_flag(name)?;
     print!("{}", eda_experiments::torch_comparison::compare(std::path::Path::new("."), &[1, 2], &device)?);
     Ok(())
 }
@@ -549,7 +553,7 @@ fn compare_torch(name: &str) -> Result<(), ExperimentError> {
 fn stage_bench(config: &std::path::Path, steps: usize, device: &str) -> Result<(), ExperimentError> {
     #[cfg(feature = "mujoco")]
     {
-        let device = eda_models::device_from_name(device).map_err(|e| ExperimentError::Config { file: "--device".into(), key: "device".into(), why: e.to_string() })?;
+        let device = device_flag(device)?;
         let (_, runs) = eda_experiments::locomotion_config::LocomotionExperiment::load(config, None)?;
         print!("{}", eda_experiments::stage_benchmark::stage_table(&runs, steps, &device, &Log::default())?);
         Ok(())

@@ -83,8 +83,8 @@ pub fn torch_rows(python: &Path, root: &Path, threads: usize) -> Result<TorchRun
     let output = Command::new(python)
         .arg(&script)
         .args(["--device", "cpu", "--json", "--threads", &threads.to_string()])
-        // One inter-op thread and no OpenMP spinning beyond the intra-op ones: the thread count
-        // is the one asked for.
+        // OpenMP (torch's intra-op pool) sized as asked before torch starts, so the process
+        // never starts more threads than the count compared.
         .env("OMP_NUM_THREADS", threads.to_string())
         .output()
         .map_err(|e| ExperimentError::io(python, e))?;

@@ -129,31 +129,35 @@ pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> Ben
     BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
 }
 
-/// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM (the
-/// sampler's pieces, [`DpmSolver::sample`]).
+/// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM, in the
+/// sampler's pieces ([`DpmSolver::solve_in_chunks`], what [`DpmSolver::sample`] runs).
 pub fn bdm_sampling(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
-    sampling_row(net, states, per_state, solver, device, false)
+    sampling_row(net, states, per_state, solver, device, DpmSolver::solve_in_chunks)
 }
 
 /// [`bdm_sampling`] as one piece ([`DpmSolver::solve`] on the whole batch), for the A/B row.
 pub fn bdm_sampling_one_piece(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
-    let row = sampling_row(net, states, per_state, solver, device, true);
+    let row = sampling_row(net, states, per_state, solver, device, DpmSolver::solve);
     BenchRow { name: format!("{}, one piece", row.name), ..row }
 }
 
-fn sampling_row(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device, one_piece: bool) -> BenchRow {
+/// Times `solve` from fresh noise, each state repeated `per_state` times as `sample` does.
+fn sampling_row(
+    net: &NetConfig,
+    states: usize,
+    per_state: usize,
+    solver: &DpmSolverConfig,
+    device: &Device,
+    solve: fn(&DpmSolver, &Bdm, Tensor<2>, Option<Tensor<2>>) -> Tensor<2>,
+) -> BenchRow {
     let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, device).expect("valid").valid();
     let dpm = DpmSolver::new(solver.clone(), Default::default()).expect("valid solver");
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let n = states * per_state;
-    let s: Option<Tensor<2>> = (net.state_dim > 0).then(|| standard_normal(states, net.state_dim, &mut rng, device));
+    let s: Option<Tensor<2>> = (net.state_dim > 0)
+        .then(|| standard_normal(states, net.state_dim, &mut rng, device).unsqueeze_dim::<3>(1).repeat_dim(1, per_state).reshape([n, net.state_dim]));
     let millis = time_median(1, 3, || {
-        let _ = if one_piece {
-            let repeated = s.clone().map(|s| s.unsqueeze_dim::<3>(1).repeat_dim(1, per_state).reshape([n, net.state_dim]));
-            dpm.solve(&model, standard_normal(n, net.action_dim, &mut rng, device), repeated).into_data()
-        } else {
-            dpm.sample(&model, s.clone(), states, per_state, &mut rng, device).expect("shapes").into_data()
-        };
+        let _ = solve(&dpm, &model, standard_normal(n, net.action_dim, &mut rng, device), s.clone()).into_data();
     });
     let gflop = 2.0 * (forward_macs(net, 1) + vjp_macs(net)) * n as f64 * solver.steps as f64 / 1e9;
     BenchRow {
