@@ -5,7 +5,8 @@
 //! the online ones by an exponential moving average, and the [`Critic`] trait the alignment set
 //! and best-of-N selection use. Also the IQL policy-extraction baseline, advantage-weighted
 //! regression (AWR) of a deterministic policy, and IDQL's: N diffusion candidates resampled
-//! with the expectile weights the critic implies.
+//! with the expectile weights the critic implies; and Diffusion-QL's: a 5-step diffusion
+//! policy trained with its denoising loss plus the critic's Q through the chain.
 //!
 //! Training is a plain loop over minibatches of a [`eda_data::Transitions`] set, resumable
 //! from an in-stage checkpoint with the same trajectory as an uninterrupted run.
@@ -18,6 +19,7 @@ mod awr;
 pub mod benchmark;
 mod critic;
 mod deterministic_policy;
+mod diffusion_ql;
 mod error;
 mod idql;
 mod iql;
@@ -28,6 +30,7 @@ mod transition_batch;
 pub use awr::{advantage_weights, awr_loss, train_awr, AwrConfig};
 pub use critic::Critic;
 pub use deterministic_policy::{DeterministicPolicy, DeterministicPolicyConfig};
+pub use diffusion_ql::{diffusion_ql_loss, train_diffusion_ql, DiffusionQlConfig};
 pub use error::CriticError;
 pub use idql::{draw_weighted, expectile_weights, idql_actions, IdqlSelection};
 pub use iql::{Iql, IqlNetConfig};

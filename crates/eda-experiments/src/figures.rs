@@ -210,6 +210,9 @@ pub(crate) struct Panel {
     pub y_label: String,
     /// (label, points) per line.
     pub lines: Vec<(String, Series)>,
+    /// A dashed horizontal line at this y, with its legend label (the 95 % line of a
+    /// data-efficiency figure).
+    pub reference: Option<(f64, String)>,
 }
 
 /// Panels side by side, x on a log scale (the swept values are K, beta or a data fraction).
@@ -225,7 +228,7 @@ fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, ax
         let mut ticks: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
         ticks.sort_by(f64::total_cmp);
         ticks.dedup();
-        let ys: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).collect();
+        let ys: Vec<f64> = panel.lines.iter().flat_map(|(_, s)| s.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).chain(panel.reference.iter().map(|r| r.0)).collect();
         let (ylo, yhi) = finite_range(&ys);
         let (ylo, yhi) = (ylo.min(0.0), yhi.max(0.1) * 1.1);
         let mut chart = ChartBuilder::on(area)
@@ -246,6 +249,10 @@ fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, ax
                 .draw_series(points.iter().map(|p| ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, color.filled(), 6)))
                 .map_err(|e| e.to_string())?;
         }
+        if let Some((y, label)) = &panel.reference {
+            let dashes = DashedLineSeries::new([(lo * 0.8, *y), (hi * 1.25, *y)], 8, 6, BLACK.stroke_width(1));
+            chart.draw_series(dashes).map_err(|e| e.to_string())?.label(label.clone()).legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], BLACK.stroke_width(1)));
+        }
         chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 13)).draw().map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())
@@ -265,7 +272,7 @@ pub(crate) fn write_panels(folder: &Path, stem: &str, title: &str, axis: &str, p
 pub fn write_ablation(records: &[RunRecord], axis: &str, folder: &Path) -> Result<(), ExperimentError> {
     let panels: Vec<Panel> = [("aligned_tv_target", "aligned TV to target"), ("gap_closed", "mean-energy gap closed")]
         .into_iter()
-        .map(|(metric, label)| Panel { y_label: label.into(), lines: ablation_series(records, axis, metric).into_values().collect() })
+        .map(|(metric, label)| Panel { y_label: label.into(), lines: ablation_series(records, axis, metric).into_values().collect(), reference: None })
         .collect();
     let stem = format!("ablation_{}", axis.replace('.', "_"));
     write_panels(folder, &stem, &format!("Ablation over {axis} (mean ± std over seeds)"), axis, &panels)

@@ -284,6 +284,10 @@ pub struct LocomotionConfig {
     pub critic: IqlConfig,
     /// IQL's AWR policy.
     pub awr: AwrConfig,
+    /// AWR's policy is fitted on the alignment set's states only (the same seeded
+    /// `alignment_fraction` of the rows, with their dataset actions), as in the paper's
+    /// data-efficiency comparison (Fig. 5a); the critic still sees every transition.
+    pub awr_on_labelled_states: bool,
     /// Candidates per state in the alignment set.
     pub k: usize,
     /// Alignment (alpha, beta, optimiser, budget; `loss` is set per method).
@@ -327,6 +331,7 @@ impl Default for LocomotionConfig {
             gmm_components: 5,
             critic: IqlConfig { steps: 20_000, ..IqlConfig::default() },
             awr: AwrConfig { steps: 10_000, ..AwrConfig::default() },
+            awr_on_labelled_states: false,
             k: 16,
             align: AlignConfig { alpha: 3.0, beta: 1.0, learning_rate: 1e-4, batch_states: 64, steps: 1500, ..AlignConfig::default() },
             sampler: DpmSolverConfig::default(),

@@ -57,6 +57,7 @@ impl Keys {
                 // IDQL's candidates come from the BDM or from diffusion BC's own model.
                 Method::Idql if stage == "behavior" => behavior.clone(),
                 Method::DiffusionBc | Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                Method::IqlAwr if c.awr_on_labelled_states => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed, "labelled-states", c.alignment_fraction)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
                 // The guidance scale is the evaluation's, not the energy model's.

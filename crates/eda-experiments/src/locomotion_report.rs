@@ -304,6 +304,28 @@ fn ablation_panels(records: &[LocomotionRecord], axis: &str) -> Vec<Panel> {
                     (format!("{method} {others}").trim().to_string(), series)
                 })
                 .collect(),
+            reference: None,
+        })
+        .collect()
+}
+
+/// The data-efficiency view of a data-fraction ablation (the paper's Fig. 5a): each line as a
+/// share of its own mean score at the largest fraction, with the 95 % line. A line whose
+/// full-data mean is not positive has no share and is left out.
+fn relative_panels(panels: Vec<Panel>) -> Vec<Panel> {
+    panels
+        .into_iter()
+        .map(|panel| Panel {
+            y_label: panel.y_label.replace("normalised score", "share of the full-data score"),
+            lines: panel
+                .lines
+                .into_iter()
+                .filter_map(|(label, series)| {
+                    let full = series.iter().max_by(|a, b| a.0.total_cmp(&b.0))?.1;
+                    (full > 0.0).then(|| (label, series.iter().map(|&(x, mean, std)| (x, mean / full, std / full)).collect()))
+                })
+                .collect(),
+            reference: Some((0.95, "95 % of full data".into())),
         })
         .collect()
 }
@@ -326,6 +348,11 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
         let stem = format!("ablation_{}", axis.replace('.', "_"));
         write_panels(folder, &stem, &format!("Normalised score over {axis} (mean ± std over seeds)"), axis, &ablation_panels(records, axis))?;
         written.push(folder.join(format!("{stem}.png")));
+        if axis == "alignment_fraction" {
+            let stem = format!("{stem}_relative");
+            write_panels(folder, &stem, "Data efficiency: score as a share of each method's full-data score", axis, &relative_panels(ablation_panels(records, axis)))?;
+            written.push(folder.join(format!("{stem}.png")));
+        }
     }
     Ok(written)
 }
@@ -362,5 +389,18 @@ mod tests {
         let table = locomotion_table("t", &records);
         assert!(table.contains("| hopper-medium k=2 | 50.0 | 3.0 |"), "{table}");
         assert!(table.contains("| hopper-medium k=4 | 50.0 | 5.5 ± 0.7 |"), "{table}");
+    }
+
+    /// The data-efficiency view divides each line by its own value at the largest fraction
+    /// (whatever order the points come in), scales the spread with it, and drops a line with
+    /// no positive full-data score.
+    #[test]
+    fn relative_panels_divide_by_each_lines_full_data_score() {
+        let lines = vec![("a".to_string(), vec![(1.0, 20.0, 2.0), (0.01, 19.0, 4.0), (0.1, 10.0, 1.0)]), ("b".to_string(), vec![(0.1, 3.0, 1.0), (1.0, -1.0, 1.0)])];
+        let panels = relative_panels(vec![Panel { y_label: "d: normalised score".into(), lines, reference: None }]);
+        assert_eq!(panels[0].y_label, "d: share of the full-data score");
+        assert_eq!(panels[0].lines.len(), 1);
+        assert_eq!(panels[0].lines[0].1, vec![(1.0, 1.0, 0.1), (0.01, 0.95, 0.2), (0.1, 0.5, 0.05)]);
+        assert_eq!(panels[0].reference.as_ref().map(|r| r.0), Some(0.95));
     }
 }

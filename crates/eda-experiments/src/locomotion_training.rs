@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
-use crate::locomotion_config::{Finetune, Method};
+use crate::locomotion_config::{Finetune, LocomotionConfig, Method};
 use crate::locomotion_keys::{aligned_config, behavior_cloning_config, stage_seed};
 use crate::locomotion_plan::{Job, Stage};
 use crate::locomotion_runner::{behavior_data, critic_config, LocomotionStages};
@@ -58,6 +58,11 @@ impl TrainingStage<'_> {
         })
         .map(|_| ())
     }
+}
+
+/// The dataset rows whose states are Q-labelled: a seeded `alignment_fraction` of them.
+fn labelled_rows(c: &LocomotionConfig, len: usize) -> Result<Vec<usize>, String> {
+    fraction_subset(len, c.alignment_fraction, stage_seed(c.seed, "alignment_states")).map_err(|e| e.to_string())
 }
 
 impl LocomotionStages<'_> {
@@ -127,7 +132,8 @@ impl LocomotionStages<'_> {
         )
     }
 
-    /// Level 3: IQL's AWR policy, on the dataset weighted by the critic's advantages.
+    /// Level 3: IQL's AWR policy, on the dataset (or the alignment set's rows of it, under
+    /// `awr_on_labelled_states`) weighted by the critic's advantages.
     pub(crate) fn awr_stage(&self, Job { key, run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
         let c = &run.config;
         let (low, high) = &self.boxes[&c.dataset.task];
@@ -137,7 +143,10 @@ impl LocomotionStages<'_> {
             format!("{} awr", c.dataset),
             c.awr.steps,
             Box::new(move |checkpoint, on_step| {
-                let set = self.dataset(keys)?;
+                let mut set = self.dataset(keys)?;
+                if c.awr_on_labelled_states {
+                    set = set.subset(&labelled_rows(c, set.len())?).map_err(|e| e.to_string())?;
+                }
                 let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
                 let weights = advantage_weights(&critic, &set, &c.awr, &self.device).map_err(|e| e.to_string())?;
                 let config = DeterministicPolicyConfig { state_dim: set.meta().observation_dim, action_dim: set.meta().action_dim, hidden: c.hidden.clone(), action_box: Some((low.clone(), high.clone())) };
@@ -158,7 +167,7 @@ impl LocomotionStages<'_> {
         let start = Instant::now();
         let fail = |e: &dyn std::fmt::Display| stage_failed("alignment_set", &run.id, e);
         let set = self.dataset(keys).map_err(|e| fail(&e))?;
-        let rows = fraction_subset(set.len(), c.alignment_fraction, stage_seed(c.seed, "alignment_states")).map_err(|e| fail(&e))?;
+        let rows = labelled_rows(c, set.len()).map_err(|e| fail(&e))?;
         let s = set.meta().observation_dim;
         let states: Vec<f32> = rows.iter().flat_map(|&i| set.observations()[i * s..(i + 1) * s].iter().copied()).collect();
         let behavior: Bdm = self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(&e))?;
