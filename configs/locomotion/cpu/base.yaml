@@ -6,7 +6,8 @@
 # quarter of the reference width), Gaussian and GMM BC: 5000 steps x 256; IQL (256-256):
 # 20k steps x 256; AWR: 10k steps; alignment set: K = 16 candidates for 10 % of the states;
 # alignment: 1500 steps x 64 states, Adam 1e-4, alpha 3; evaluation: 10 episodes, best-of-4
-# by Q; sampler: DPM-Solver order 2, 15 steps, clipped to the action box.
+# by Q; sampler: DPM-Solver order 2, 15 steps, clipped to the action box. Diffusion-QL: its
+# 5-step chain, eta 1, 5000 steps x 256 (the behavior models' budget) on the IQL critic.
 seeds: [0, 1, 2]
 locomotion:
   snapshot_root: ../../../snapshots/sac
@@ -24,3 +25,4 @@ locomotion:
   sampler: {order: 2, steps: 15, spacing: time_uniform}
   episodes: 10
   best_of: 4
+  diffusion_ql: {chain_steps: 5, eta: 1.0, steps: 5000, batch_size: 256, learning_rate: 0.0003}

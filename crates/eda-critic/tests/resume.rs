@@ -1,11 +1,11 @@
-//! An IQL run (and an AWR run) killed after a saved state and continued ends with exactly the
-//! weights of an uninterrupted run.
+//! An IQL run (and an AWR and a Diffusion-QL run) killed after a saved state and continued ends
+//! with exactly the weights of an uninterrupted run.
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_critic::{advantage_weights, train_awr, train_iql, AwrConfig, Critic, DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlConfig, IqlNetConfig};
+use eda_critic::{advantage_weights, train_awr, train_diffusion_ql, train_iql, AwrConfig, Critic, DeterministicPolicy, DeterministicPolicyConfig, DiffusionQlConfig, Iql, IqlConfig, IqlNetConfig};
 use eda_data::{TransitionColumns, Transitions, TransitionsMeta};
-use eda_models::TrainingCheckpoint;
+use eda_models::{EpsNet, EpsNetConfig, NetConfig, NoisePredictor, TrainingCheckpoint};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -84,4 +84,26 @@ fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
     let whole = awr_run(None, &mut |_| {});
     let resumed = killed_and_resumed(&scratch("awr"), awr_run);
     assert!(act(&resumed) == act(&whole), "resumed AWR differs from the uninterrupted run");
+}
+
+/// Diffusion-QL draws its noise (steps, eps, the chain's) from an RNG that the saved state
+/// carries, so a resumed run also draws the same noise.
+#[test]
+fn a_resumed_diffusion_ql_run_equals_an_uninterrupted_one() {
+    let device = Device::flex().autodiff();
+    let data = random_data(200);
+    let critic = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16] }, 3, &device).unwrap().no_grad();
+    let config = DiffusionQlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, ..DiffusionQlConfig::default() };
+    let net = NetConfig { action_dim: 2, state_dim: 3, action_width: 16, state_width: 16, hidden: 64, blocks: 1, expansion: 2, dropout: 0.0, ..NetConfig::default() };
+    let fresh = || EpsNet::new(EpsNetConfig { net: net.clone(), schedule: config.chain().schedule }, 6, &device).unwrap();
+    let (low, high) = (vec![-1.0f32; 2], vec![1.0f32; 2]);
+    let run = |checkpoint: Option<&TrainingCheckpoint>, on_step: &mut dyn FnMut(usize)| {
+        train_diffusion_ql(fresh(), &data, &critic, &config, (&low, &high), 7, &device, checkpoint, |s, _| on_step(s)).unwrap()
+    };
+    let (s, a) = probe(&device);
+    let noise = |p: &EpsNet| p.predict_noise(a.clone(), Some(s.clone()), 0.4).into_data().iter::<f32>().collect::<Vec<f32>>();
+    let whole = run(None, &mut |_| {});
+    let resumed = killed_and_resumed(&scratch("diffusion-ql"), run);
+    assert!(noise(&resumed) == noise(&whole), "resumed Diffusion-QL differs from the uninterrupted run");
+    assert!(noise(&whole) != noise(&fresh()));
 }

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use eda_align::{AlignConfig, LossKind, QgpoConfig};
-use eda_critic::{AwrConfig, IdqlSelection, IqlConfig};
+use eda_critic::{AwrConfig, DiffusionQlConfig, IdqlSelection, IqlConfig};
 use eda_envs::{LocomotionTask, Recipe};
 use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
@@ -51,6 +51,9 @@ pub enum Method {
     /// QGPO: an energy model fitted by contrastive energy prediction on the alignment set,
     /// guiding the behavior BDM's sampler (`qgpo`); one sample.
     Qgpo,
+    /// Diffusion-QL's policy: a 5-step diffusion chain trained with its BC loss plus the IQL
+    /// critic's Q through the chain (`diffusion_ql`), best-of-N by Q.
+    DiffusionQl,
     /// EDA value alignment (M7), best-of-N by Q.
     EdaValue,
     /// EDA preference alignment (M8), best-of-N by Q.
@@ -65,7 +68,7 @@ pub enum Method {
 
 impl Method {
     /// Every method, in table order.
-    pub const ALL: [Method; 12] = [
+    pub const ALL: [Method; 13] = [
         Method::GaussianBc,
         Method::GmmBc,
         Method::DiffusionBc,
@@ -73,6 +76,7 @@ impl Method {
         Method::BestOfN,
         Method::Idql,
         Method::Qgpo,
+        Method::DiffusionQl,
         Method::EdaValue,
         Method::EdaPreference,
         Method::EdaDpo,
@@ -102,6 +106,7 @@ impl Method {
             Method::IqlAwr => "awr",
             Method::BestOfN => "behavior",
             Method::Qgpo => "qgpo_energy",
+            Method::DiffusionQl => "diffusion_ql",
             _ => "aligned",
         }
     }
@@ -302,6 +307,8 @@ pub struct LocomotionConfig {
     pub idql: IdqlConfig,
     /// QGPO's energy model (its net is the BDM's shape) and guidance scale.
     pub qgpo: QgpoConfig,
+    /// Diffusion-QL's chain, Q weight and budget (its net is diffusion BC's shape).
+    pub diffusion_ql: DiffusionQlConfig,
     /// The methods to train and evaluate.
     pub methods: Vec<Method>,
     /// A diagnostic move of the BDM's parameters before evaluation (default: none).
@@ -339,6 +346,8 @@ impl Default for LocomotionConfig {
             best_of: 4,
             idql: IdqlConfig::default(),
             qgpo: QgpoConfig::default(),
+            // The behavior models' 5000 steps x 256.
+            diffusion_ql: DiffusionQlConfig { steps: 5000, ..DiffusionQlConfig::default() },
             methods: Method::ALL.to_vec(),
             perturbation: Perturbation::None,
             shuffled_labels: false,
@@ -406,6 +415,9 @@ impl LocomotionConfig {
         }
         if let Err(eda_align::AlignError::Config { field, why }) = self.qgpo.validate() {
             return within("qgpo", field, why);
+        }
+        if let Err(eda_critic::CriticError::Config { field, why }) = self.diffusion_ql.validate() {
+            return within("diffusion_ql", field, why);
         }
         if let Err(e) = eda_models::DpmSolver::new(self.sampler.clone(), eda_models::VpSchedule::default()) {
             return fail("sampler", e.to_string());

@@ -2,14 +2,15 @@
 //! `episodes` seeded episodes, all live episodes in one batch. Gaussian BC acts with its mean,
 //! GMM and diffusion BC with a sample, AWR deterministically; best-of-N and the EDA methods take
 //! the best of `best_of` BDM samples by the critic's Q; IDQL resamples its candidates with the
-//! critic's expectile weights; QGPO samples the BDM guided by its energy model. Diffusion
-//! samples are clipped to the action box. The cached artifact is the episodes' scores and
+//! critic's expectile weights; QGPO samples the BDM guided by its energy model; Diffusion-QL
+//! takes the best of `best_of` samples of its chain by Q. Diffusion samples are clipped to the
+//! action box. The cached artifact is the episodes' scores and
 //! returns.
 
 use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_align::{sample_best_of_n, Guided};
+use eda_align::{sample_best_of_n, select_best, Guided};
 use eda_critic::{idql_actions, Critic, DeterministicPolicy, Iql};
 use eda_envs::{evaluate, BatchPolicy, EnvError};
 use eda_models::checkpoint;
@@ -96,6 +97,19 @@ impl LocomotionStages<'_> {
                 let energy: Bdm = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
                 let guided = Guided { behavior: &behavior, energy: &energy, scale: c.qgpo.scale };
                 evaluate(task, &mut FallibleActor(|obs: &[f32], rows| solver.sample(&guided, Some(states(obs, rows)), rows, 1, &mut rng, device).map_err(|e| e.to_string()).and_then(to_vec)), &seeds, &mut on_step)
+            }
+            Method::DiffusionQl => {
+                let policy: EpsNet = checkpoint::load(&model_path, device).map_err(|e| fail(&e))?;
+                let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;
+                let chain = c.diffusion_ql.chain();
+                let n = c.best_of;
+                let act = |obs: &[f32], rows: usize, rng: &mut ChaCha8Rng| -> Result<Vec<f32>, String> {
+                    let repeated: Vec<f32> = obs.chunks_exact(s).flat_map(|row| std::iter::repeat_n(row, n).flatten().copied()).collect();
+                    let actions = to_vec(chain.sample(&policy, Some(states(&repeated, rows * n)), rows * n, low, high, rng, device))?;
+                    let q = critic.q_values(&repeated, &actions, 4096, device).map_err(|e| e.to_string())?;
+                    Ok(select_best(&actions, &q, n, task.action_dim()))
+                };
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| act(obs, rows, &mut rng)), &seeds, &mut on_step)
             }
             Method::Idql => {
                 let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;

@@ -57,6 +57,7 @@ impl Keys {
                 // IDQL's candidates come from the BDM or from diffusion BC's own model.
                 Method::Idql if stage == "behavior" => behavior.clone(),
                 Method::DiffusionBc | Method::Idql => stage_key(stage, &(&dataset, c.task_net(), &c.pretrain, c.seed)),
+                Method::DiffusionQl => stage_key(stage, &(&critic, c.task_net(), &c.diffusion_ql, c.seed)),
                 Method::IqlAwr if c.awr_on_labelled_states => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed, "labelled-states", c.alignment_fraction)),
                 Method::IqlAwr => stage_key(stage, &(&critic, &c.hidden, &c.awr, c.seed)),
                 Method::BestOfN => behavior.clone(),
@@ -72,7 +73,7 @@ impl Keys {
         let evals = models
             .iter()
             .map(|(&m, model)| {
-                let uses_critic = matches!(m, Method::BestOfN | Method::Idql) || m.alignment_loss().is_some();
+                let uses_critic = matches!(m, Method::BestOfN | Method::Idql | Method::DiffusionQl) || m.alignment_loss().is_some();
                 let critic_key = uses_critic.then_some(&critic);
                 let best_of = if uses_critic { c.best_of } else { 1 };
                 // Unperturbed evaluations keep the keys they had before perturbations existed.

@@ -24,6 +24,8 @@ pub(crate) enum Stage {
     Baseline(Method),
     /// IQL's AWR policy (needs the critic).
     Awr,
+    /// Diffusion-QL's policy (needs the critic).
+    DiffusionQl,
     /// K behavior candidates per state, labelled by the critic.
     AlignmentSet,
     /// The behavior BDM aligned by one EDA method (or trained on, `finetune: behavior-cloning`).
@@ -43,6 +45,7 @@ impl Stage {
             Stage::Critic => "critic",
             Stage::Baseline(method) => method.model_stage(),
             Stage::Awr => "awr",
+            Stage::DiffusionQl => "diffusion_ql",
             Stage::AlignmentSet => "alignment_set",
             Stage::Aligned(_) => "aligned",
             Stage::QgpoEnergy => "qgpo_energy",
@@ -60,7 +63,8 @@ pub(crate) struct Job<'a> {
     pub(crate) keys: &'a Keys,
 }
 
-/// The names of the five levels (what `eda run --stage` takes); `alignment-sets` holds AWR too.
+/// The names of the five levels (what `eda run --stage` takes); `alignment-sets` holds AWR and
+/// Diffusion-QL too.
 pub(crate) const LEVEL_NAMES: [&str; 5] = ["dataset", "models", "alignment-sets", "aligned", "eval"];
 
 impl Job<'_> {
@@ -81,7 +85,8 @@ impl Job<'_> {
 }
 
 /// The five levels of `runs`: datasets; models trained on the dataset (behavior BDM, critic,
-/// BC baselines); what needs the critic (AWR, alignment sets); aligned BDMs; evaluations.
+/// BC baselines); what needs the critic (AWR, Diffusion-QL, alignment sets); aligned BDMs;
+/// evaluations.
 pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5] {
     let mut levels: [Vec<Job<'a>>; 5] = Default::default();
     for (run, keys) in runs {
@@ -102,6 +107,9 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
         }
         if let Some(key) = keys.models.get(&Method::IqlAwr) {
             levels[2].push(job(Stage::Awr, key));
+        }
+        if let Some(key) = keys.models.get(&Method::DiffusionQl) {
+            levels[2].push(job(Stage::DiffusionQl, key));
         }
         for &method in methods.iter().filter(|m| m.alignment_loss().is_some()) {
             levels[3].push(job(Stage::Aligned(method), &keys.models[&method]));

@@ -113,10 +113,11 @@ pub fn locomotion_table(title: &str, records: &[LocomotionRecord]) -> String {
 /// The budget of the first run, and the seeds and episodes behind each cell.
 fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
     let seeds: std::collections::BTreeSet<u64> = records.iter().map(|r| r.config.seed).collect();
+    let has_diffusion_ql = records.iter().any(|r| r.config.methods.contains(&Method::DiffusionQl));
     format!(
         "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
-         Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps, \
-         alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n and EDA, \
+         Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps,{} \
+         alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n{} and EDA, \
          sampler order {} with {} steps clipped to the action box.\n\n",
         c.episodes,
         c.dataset_size,
@@ -125,12 +126,14 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
         c.pretrain.batch_size,
         c.critic.steps,
         c.awr.steps,
+        if has_diffusion_ql { format!(" Diffusion-QL {} steps x {} (T = {}, eta = {}),", c.diffusion_ql.steps, c.diffusion_ql.batch_size, c.diffusion_ql.chain_steps, c.diffusion_ql.eta) } else { String::new() },
         c.align.steps,
         c.align.batch_states,
         c.k,
         c.align.alpha,
         c.alignment_fraction,
         c.best_of,
+        if has_diffusion_ql { ", Diffusion-QL" } else { "" },
         c.sampler.order,
         c.sampler.steps,
     )

@@ -109,6 +109,7 @@ impl<'a> LocomotionStages<'a> {
             Stage::Dataset => self.dataset_stage(job),
             Stage::Behavior | Stage::Critic | Stage::Baseline(_) => self.dataset_model_stage(job),
             Stage::Awr => self.awr_stage(job),
+            Stage::DiffusionQl => self.diffusion_ql_stage(job),
             Stage::AlignmentSet => self.alignment_set_stage(job),
             Stage::Aligned(method) => self.aligned_stage(method, job),
             Stage::QgpoEnergy => self.qgpo_energy_stage(job),

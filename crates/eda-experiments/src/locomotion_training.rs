@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use burn::module::Module;
 use eda_align::{align, train_energy, AlignmentSet};
-use eda_critic::{advantage_weights, train_awr, train_iql, DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlNetConfig};
+use eda_critic::{advantage_weights, train_awr, train_diffusion_ql, train_iql, DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlNetConfig};
 use eda_data::fraction_subset;
 use eda_models::checkpoint::{self, Checkpointable};
 use eda_models::{pretrain, Bdm, BdmConfig, EpsNet, EpsNetConfig, GaussianPolicy, GaussianPolicyConfig, Gmm, GmmConfig, TrainingCheckpoint, VpSchedule};
@@ -152,6 +152,27 @@ impl LocomotionStages<'_> {
                 let config = DeterministicPolicyConfig { state_dim: set.meta().observation_dim, action_dim: set.meta().action_dim, hidden: c.hidden.clone(), action_box: Some((low.clone(), high.clone())) };
                 let policy = DeterministicPolicy::new(config, seed, &self.train_device).map_err(|e| e.to_string())?;
                 train_awr(policy, &set, &weights, &c.awr, seed, &self.train_device, Some(checkpoint), on_step).map(AnyModel::Awr).map_err(|e| e.to_string())
+            }),
+        )
+    }
+
+    /// Level 3: Diffusion-QL's policy, diffusion BC's net on Diffusion-QL's chain, trained
+    /// against the run's critic (loaded for gradients to the actions, its parameters frozen).
+    pub(crate) fn diffusion_ql_stage(&self, Job { key, run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
+        let c = &run.config;
+        let (low, high) = &self.boxes[&c.dataset.task];
+        let device = &self.train_device;
+        let training = TrainingStage { cache: &self.cache, log: self.log, name: "diffusion_ql", key, run: &run.id };
+        training.run_any(
+            format!("{} diffusion-ql", c.dataset),
+            c.diffusion_ql.steps,
+            Box::new(move |checkpoint, on_step| {
+                let set = self.dataset(keys)?;
+                let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| e.to_string())?;
+                let critic = critic.no_grad();
+                let seed = stage_seed(c.seed, "diffusion_ql");
+                let policy = EpsNet::new(EpsNetConfig { net: c.task_net(), schedule: c.diffusion_ql.chain().schedule }, seed, device).map_err(|e| e.to_string())?;
+                train_diffusion_ql(policy, &set, &critic, &c.diffusion_ql, (low, high), seed, device, Some(checkpoint), on_step).map(AnyModel::EpsNet).map_err(|e| e.to_string())
             }),
         )
     }

@@ -48,6 +48,7 @@ locomotion:
   alignment_fraction: 0.05
   align: {steps: 30, batch_states: 16, beta: 1.0}
   qgpo: {steps: 30, batch_states: 16}
+  diffusion_ql: {steps: 30, batch_size: 64}
   sampler: {steps: 6}
   episodes: 2
 dataset_overrides:
@@ -83,7 +84,7 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
 
     // K changes the alignment sets, the models fitted on them (aligned BDMs, QGPO's energy)
     // and their evaluations, nothing else.
-    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("qgpo_energy", ".ckpt", 2), ("eval", ".json", 18)];
+    let expected = [("dataset", ".parquet", 1), ("behavior", ".ckpt", 1), ("critic", ".ckpt", 1), ("gaussian", ".ckpt", 1), ("gmm", ".ckpt", 1), ("diffusion_bc", ".ckpt", 1), ("awr", ".ckpt", 1), ("alignment_set", ".parquet", 2), ("aligned", ".ckpt", 10), ("qgpo_energy", ".ckpt", 2), ("diffusion_ql", ".ckpt", 1), ("eval", ".json", 19)];
     for (stage, ext, n) in expected {
         assert_eq!(count(&names, stage, ext), n, "{stage}: {names:?}");
     }
