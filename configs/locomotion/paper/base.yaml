@@ -19,3 +19,5 @@ locomotion:
   sampler: {order: 2, steps: 15, spacing: time_uniform}
   episodes: 20
   best_of: 4
+  # Diffusion-QL's release: 2000 epochs x 1000 steps of 256 (its 5-step chain, eta 1, Adam 3e-4).
+  diffusion_ql: {chain_steps: 5, eta: 1.0, steps: 2000000, batch_size: 256, learning_rate: 0.0003}
