@@ -8,7 +8,7 @@
 #    report of a local `eda run --workers 2`, byte for byte; the wall times of both are printed.
 # 2. A task that fails (a corrupted behavior checkpoint, read by the aligned level) stops the
 #    levels after it, and `eda slurm status` names the failed artifacts and their logs.
-# 3. One locomotion row (hopper-medium-replay, 3 seeds x 10 methods, at a tiny budget) through
+# 3. One locomotion row (hopper-medium-replay, 3 seeds x every method, at a tiny budget) through
 #    `eda slurm` leaves the cache of a local run byte for byte, and its report but for the wall
 #    times (the table's wall-time line, summary.csv's train_seconds and eval_seconds).
 set -euo pipefail
@@ -101,6 +101,8 @@ locomotion:
   hidden: [64, 64]
   critic: {steps: 500, batch_size: 128}
   awr: {steps: 200, batch_size: 128}
+  qgpo: {steps: 40, batch_states: 16}
+  diffusion_ql: {steps: 200, batch_size: 128}
   alignment_fraction: 0.02
   align: {steps: 40, batch_states: 16, beta: 0.2}
   sampler: {steps: 8}
