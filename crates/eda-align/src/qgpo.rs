@@ -8,8 +8,7 @@
 //! net (its action-gradient comes from the BDM's explicit VJP).
 
 use burn::tensor::{Device, Tensor};
-use eda_data::EpochSampler;
-use eda_models::{Adam, Bdm, NoisePredictor, TrainingCheckpoint};
+use eda_models::{Adam, Bdm, NoisePredictor, TrainingCheckpoint, TrainingLoop};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -79,37 +78,21 @@ pub fn train_energy(
     seed: u64,
     device: &Device,
     checkpoint: Option<&TrainingCheckpoint>,
-    mut on_step: impl FnMut(usize, f64),
+    on_step: impl FnMut(usize, f64),
 ) -> Result<Bdm, AlignError> {
     config.validate()?;
     set.validate_for(&energy.config().net, "energy net")?;
     let schedule = energy.config().schedule;
-    let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));
-    let (mut energy, mut adam, mut start) = (energy, Adam::new(config.learning_rate), 0);
-    if let Some(c) = checkpoint
-        && let Some(state) = c.resume::<Bdm>(device, config.learning_rate)?
-    {
-        (energy, adam, rng, start) = (state.model, state.adam, state.rng, state.step);
-    }
-    for _ in 0..start {
-        sampler.next_batch();
-    }
-    for step in start..config.steps {
-        let batch = CandidateBatch::draw(set, sampler.next_batch(), &schedule, 1.0, &mut rng, device);
+    let run = TrainingLoop { steps: config.steps, rows: set.len(), batch_size: config.batch_states, seed, learning_rate: config.learning_rate, device, checkpoint };
+    let update = |energy: Bdm, adam: &mut Adam, rng: &mut ChaCha8Rng, _: usize, rows: &[usize]| {
+        let batch = CandidateBatch::draw(set, rows, &schedule, 1.0, rng, device);
         let [b, k] = batch.values.dims();
         let n = &batch.noised;
         let energies = energy.energy(n.noised.clone(), n.states.clone(), n.t.clone()).reshape([b, k]);
         let loss = cep_loss(energies, batch.values.clone(), config.beta_q);
-        let (next, value) = adam.step(energy, loss)?;
-        energy = next;
-        on_step(step, value);
-        if let Some(c) = checkpoint {
-            c.save_if_due(step + 1, config.steps, &energy, &adam, &rng)?;
-        }
-    }
-    checkpoint.inspect(|c| c.finish());
-    Ok(energy)
+        adam.step(energy, loss).map_err(AlignError::from)
+    };
+    run.run(energy, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1)), update, on_step)
 }
 
 /// The behavior model's noise prediction guided by an energy: `eps = eps_mu - scale sigma_t

@@ -3,8 +3,8 @@
 //! frozen (trained first, then this stage reads it).
 
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_data::{gather_rows, EpochSampler, Transitions};
-use eda_models::{Adam, LearningRateDecay, TrainingCheckpoint};
+use eda_data::{gather_rows, Transitions};
+use eda_models::{Adam, LearningRateDecay, TrainingCheckpoint, TrainingLoop};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -90,7 +90,7 @@ pub fn train_awr(
     seed: u64,
     device: &Device,
     checkpoint: Option<&TrainingCheckpoint>,
-    mut on_step: impl FnMut(usize, f64),
+    on_step: impl FnMut(usize, f64),
 ) -> Result<DeterministicPolicy, CriticError> {
     config.validate()?;
     let (s, a) = (data.meta().observation_dim, data.meta().action_dim);
@@ -105,29 +105,15 @@ pub fn train_awr(
             ),
         });
     }
-    let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
-    let resumed = checkpoint.map(|c| c.resume::<DeterministicPolicy>(device, config.learning_rate)).transpose()?.flatten();
-    let (mut policy, mut adam, start, rng) = match resumed {
-        Some(state) => (state.model, state.adam, state.step, state.rng),
-        None => (policy, Adam::new(config.learning_rate), 0, ChaCha8Rng::seed_from_u64(seed)),
-    };
-    for _ in 0..start {
-        sampler.next_batch();
-    }
-    for step in start..config.steps {
+    let run = TrainingLoop { steps: config.steps, rows: data.len(), batch_size: config.batch_size, seed, learning_rate: config.learning_rate, device, checkpoint };
+    // The loop draws no random numbers; the RNG only fills the checkpoint format's slot.
+    let update = |policy: DeterministicPolicy, adam: &mut Adam, _: &mut ChaCha8Rng, step: usize, rows: &[usize]| {
         adam.set_learning_rate(config.decay.rate(config.learning_rate, step, config.steps));
-        let rows = sampler.next_batch();
         let b = rows.len();
         let matrix = |values: &[f32], width: usize| Tensor::<2>::from_data(TensorData::new(gather_rows(values, width, rows), [b, width]), device);
         let w = Tensor::<1>::from_data(TensorData::new(gather_rows(weights, 1, rows), [b]), device);
         let loss = awr_loss(&policy, matrix(data.observations(), s), matrix(data.actions(), a), w);
-        let (next, value) = adam.step(policy, loss)?;
-        policy = next;
-        on_step(step, value);
-        if let Some(c) = checkpoint {
-            c.save_if_due(step + 1, config.steps, &policy, &adam, &rng)?;
-        }
-    }
-    checkpoint.inspect(|c| c.finish());
-    Ok(policy)
+        adam.step(policy, loss).map_err(CriticError::from)
+    };
+    run.run(policy, ChaCha8Rng::seed_from_u64(seed), update, on_step)
 }

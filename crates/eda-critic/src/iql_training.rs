@@ -2,8 +2,8 @@
 //! (M6) against the updated value, then one EMA step of the target, as in the reference code.
 
 use burn::tensor::Device;
-use eda_data::{EpochSampler, Transitions};
-use eda_models::{Adam, TrainingCheckpoint};
+use eda_data::Transitions;
+use eda_models::{Adam, TrainingCheckpoint, TrainingLoop};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -85,7 +85,7 @@ pub fn train_iql(
     seed: u64,
     device: &Device,
     checkpoint: Option<&TrainingCheckpoint>,
-    mut on_step: impl FnMut(usize, IqlLosses),
+    on_step: impl FnMut(usize, IqlLosses),
 ) -> Result<Iql, CriticError> {
     config.validate()?;
     let meta = data.meta();
@@ -99,26 +99,10 @@ pub fn train_iql(
         });
     }
     let table = TransitionTable::from_transitions(data, config.reward_scale as f32);
-    let mut sampler = EpochSampler::new(table.len(), config.batch_size, seed);
-    let resumed = checkpoint.map(|c| c.resume::<Iql>(device, config.learning_rate)).transpose()?.flatten();
+    let run = TrainingLoop { steps: config.steps, rows: table.len(), batch_size: config.batch_size, seed, learning_rate: config.learning_rate, device, checkpoint };
     // The loop draws no random numbers; the RNG only fills the checkpoint format's slot.
-    let (mut iql, mut adam, start, rng) = match resumed {
-        Some(state) => (state.model, state.adam, state.step, state.rng),
-        None => (iql, Adam::new(config.learning_rate), 0, ChaCha8Rng::seed_from_u64(seed)),
-    };
-    for _ in 0..start {
-        sampler.next_batch();
-    }
-    for step in start..config.steps {
-        let (next, losses) = update(iql, &mut adam, table.batch(sampler.next_batch(), device), config)?;
-        iql = next;
-        on_step(step, losses);
-        if let Some(c) = checkpoint {
-            c.save_if_due(step + 1, config.steps, &iql, &adam, &rng)?;
-        }
-    }
-    checkpoint.inspect(|c| c.finish());
-    Ok(iql)
+    let step = |iql: Iql, adam: &mut Adam, _: &mut ChaCha8Rng, _: usize, rows: &[usize]| update(iql, adam, table.batch(rows, device), config);
+    run.run(iql, ChaCha8Rng::seed_from_u64(seed), step, on_step)
 }
 
 /// One IQL step on one minibatch.

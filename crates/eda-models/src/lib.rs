@@ -29,6 +29,7 @@ mod pretrain;
 mod schedule;
 mod target_ema;
 mod time_embedding;
+mod training_loop;
 mod training_state;
 mod trunk;
 mod twin_q;
@@ -54,4 +55,5 @@ pub use pretrain::{pretrain, BehaviorData, BehaviorModel, LearningRateDecay, Pre
 pub use schedule::VpSchedule;
 pub use target_ema::soft_update;
 pub use twin_q::TwinQ;
+pub use training_loop::TrainingLoop;
 pub use training_state::{load_training_state, save_training_state, StopRequest, TrainingCheckpoint, TrainingState};

@@ -5,13 +5,14 @@
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_data::{gather_rows, EpochSampler};
+use eda_data::gather_rows;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::adam::Adam;
 use crate::checkpoint::Checkpointable;
+use crate::training_loop::TrainingLoop;
 use crate::training_state::TrainingCheckpoint;
 use crate::bdm::Bdm;
 use crate::eps_net::EpsNet;
@@ -181,7 +182,7 @@ pub fn pretrain<M: BehaviorModel + Checkpointable>(
     seed: u64,
     device: &Device,
     checkpoint: Option<&TrainingCheckpoint>,
-    mut on_step: impl FnMut(usize, f64),
+    on_step: impl FnMut(usize, f64),
 ) -> Result<M, ModelError> {
     config.validate()?;
     data.validate()?;
@@ -193,30 +194,15 @@ pub fn pretrain<M: BehaviorModel + Checkpointable>(
             got: vec![data.action_dim, data.state_dim],
         });
     }
-    let mut sampler = EpochSampler::new(data.len(), config.batch_size, seed);
-    let resumed = checkpoint.map(|c| c.resume::<M>(device, config.learning_rate)).transpose()?.flatten();
-    let (mut model, mut adam, start, mut rng) = match resumed {
-        Some(state) => (state.model, state.adam, state.step, state.rng),
-        None => (model, Adam::new(config.learning_rate), 0, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1))),
-    };
-    for _ in 0..start {
-        sampler.next_batch();
-    }
-    for step in start..config.steps {
+    let run = TrainingLoop { steps: config.steps, rows: data.len(), batch_size: config.batch_size, seed, learning_rate: config.learning_rate, device, checkpoint };
+    let update = |model: M, adam: &mut Adam, rng: &mut ChaCha8Rng, step: usize, rows: &[usize]| {
         adam.set_learning_rate(config.learning_rate_at(step));
-        let rows = sampler.next_batch();
         let batch_size = rows.len();
         let tensor = |values: Vec<f32>, width: usize| Tensor::<2>::from_data(TensorData::new(values, [batch_size, width]), device);
         let actions = tensor(gather_rows(data.actions, action_dim, rows), action_dim);
         let states = (state_dim > 0).then(|| tensor(gather_rows(data.states, state_dim, rows), state_dim));
-        let loss = model.training_loss(actions, states, &mut rng);
-        let (next, value) = adam.step(model, loss)?;
-        model = next;
-        on_step(step, value);
-        if let Some(c) = checkpoint {
-            c.save_if_due(step + 1, config.steps, &model, &adam, &rng)?;
-        }
-    }
-    checkpoint.inspect(|c| c.finish());
-    Ok(model)
+        let loss = model.training_loss(actions, states, rng);
+        adam.step(model, loss)
+    };
+    run.run(model, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1)), update, on_step)
 }
