@@ -15,6 +15,8 @@
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "mujoco")]
+mod candidate_returns;
 mod d4rl_score;
 #[cfg(feature = "mujoco")]
 mod dataset_recipes;
@@ -33,6 +35,8 @@ mod sac_training;
 #[cfg(feature = "mujoco")]
 mod vector_evaluator;
 
+#[cfg(feature = "mujoco")]
+pub use candidate_returns::{candidate_returns, restore_observation};
 pub use d4rl_score::{normalized_score, ReferenceReturns};
 pub use error::EnvError;
 pub use locomotion_task::{HealthyRanges, LocomotionTask, ResetNoise, EPISODE_LIMIT};

@@ -5,6 +5,8 @@ mod artifact_cache;
 mod artifact_lock;
 pub mod config;
 pub mod critic_job;
+#[cfg(feature = "mujoco")]
+pub mod critic_ranking;
 mod error;
 pub mod figures;
 pub mod report;

@@ -27,6 +27,7 @@ use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
+use crate::critic_ranking::CriticRankingConfig;
 use crate::config::{check_name, check_sweep, config_error, merge, read_merged, typed, typed_over_defaults};
 use crate::sweep::{combinations, run_suffix, set_path};
 use crate::ExperimentError;
@@ -319,6 +320,9 @@ pub struct LocomotionConfig {
     pub shuffled_labels: bool,
     /// Diagnostic: what the EDA methods' fine-tuning is (default: their alignment).
     pub finetune: Finetune,
+    /// Diagnostic: best-of-n's record measures the critic's ranking of the alignment set's
+    /// candidates against simulator rollouts (off by default; no stage key depends on it).
+    pub critic_ranking: CriticRankingConfig,
     /// Training seed.
     pub seed: u64,
 }
@@ -352,6 +356,7 @@ impl Default for LocomotionConfig {
             perturbation: Perturbation::None,
             shuffled_labels: false,
             finetune: Finetune::Alignment,
+            critic_ranking: CriticRankingConfig::default(),
             seed: 0,
         }
     }
@@ -374,6 +379,9 @@ impl LocomotionConfig {
             if value == 0 {
                 return fail(field, "must be at least 1".into());
             }
+        }
+        if self.critic_ranking.states > 0 && !(1..=eda_envs::EPISODE_LIMIT).contains(&self.critic_ranking.horizon) {
+            return fail("critic_ranking.horizon", format!("must be in 1..={}, got {}", eda_envs::EPISODE_LIMIT, self.critic_ranking.horizon));
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return fail("hidden", "needs at least one layer, each at least 1 wide".into());

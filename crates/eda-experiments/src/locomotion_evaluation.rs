@@ -142,6 +142,7 @@ impl LocomotionStages<'_> {
             parameter_move: None,
             score_move: Vec::new(),
             outside_box: None,
+            critic_ranking: None,
         };
         // Times beside the artifact (filled into the record), so that the artifact is deterministic.
         write_seconds(&cache.path("eval", &keys.evals[&method], "seconds"), start.elapsed().as_secs_f64())?;

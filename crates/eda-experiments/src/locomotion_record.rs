@@ -12,6 +12,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::critic_ranking::{critic_ranking, CriticRanking};
 use crate::artifact_cache::{read_json, read_seconds, write_json};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
 use crate::locomotion_keys::{aligned_config, Keys};
@@ -45,6 +46,10 @@ pub struct MethodResult {
     /// what the final clip changes; filled into the record.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outside_box: Option<f64>,
+    /// Best-of-n under `critic_ranking`: the critic's ranking of the alignment set's
+    /// candidates against simulator rollouts; filled into the record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub critic_ranking: Option<CriticRanking>,
 }
 
 impl MethodResult {
@@ -93,6 +98,16 @@ impl LocomotionStages<'_> {
         let actions: Vec<f32> = actions.into_data().try_into_vec::<f32>().map_err(|e| format!("{e:?}"))?;
         let outside = actions.chunks_exact(low.len()).filter(|a| a.iter().zip(low.iter().zip(high)).any(|(x, (lo, hi))| x < lo || x > hi)).count();
         Ok(outside as f64 / n as f64)
+    }
+
+    /// [`critic_ranking`] of `model`'s candidates in `set`, the tilt of EDA value's (matched)
+    /// alpha / beta, the critic's discount.
+    fn critic_ranking(&self, model: &Bdm, c: &LocomotionConfig, set: &AlignmentSet) -> Result<CriticRanking, String> {
+        let (low, high) = &self.boxes[&c.dataset.task];
+        let solver = DpmSolver::new(c.sampler.clone(), VpSchedule::default()).map_err(|e| e.to_string())?;
+        let align = aligned_config(c, Method::EdaValue).matched_to(set).map_err(|e| e.to_string())?;
+        let seed = crate::locomotion_keys::stage_seed(c.seed, "critic_ranking");
+        critic_ranking(c.dataset.task, set, model, &solver, (low, high), &c.critic_ranking, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
     }
 
     /// Every run's record, written to `out/runs/<id>/result.json`.
@@ -159,6 +174,9 @@ impl LocomotionStages<'_> {
                     result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
+                if method == Method::BestOfN && c.critic_ranking.states > 0 {
+                    result.critic_ranking = Some(self.critic_ranking(&acted, c, set).map_err(fail)?);
+                }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
                     result.score_move = score_move(&acted, behavior, set, align.alpha, align.beta, SCORE_MOVE_BINS, DIAGNOSTIC_STATES, c.seed, &self.device)

@@ -333,6 +333,32 @@ fn relative_panels(panels: Vec<Panel>) -> Vec<Panel> {
         .collect()
 }
 
+/// `critic_ranking.csv`: per run with best-of-n's ranking diagnostic, the critic's ranking of
+/// the alignment set's candidates against simulator rollouts (`eda_experiments::critic_ranking`).
+fn write_critic_ranking_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
+    let mut csv = String::from("run,dataset,seed,setting,states,horizon,mean_return,spearman,positive_share,top_q_gain,best_gain,tilt_gain\n");
+    for r in records {
+        for ranking in r.methods.iter().filter_map(|m| m.critic_ranking.as_ref()) {
+            csv += &format!(
+                "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.3},{:.3},{:.3}\n",
+                r.id,
+                r.config.dataset,
+                r.config.seed,
+                setting(r, None),
+                ranking.states,
+                ranking.horizon,
+                ranking.mean_return,
+                ranking.spearman,
+                ranking.positive_share,
+                ranking.top_q_gain,
+                ranking.best_gain,
+                ranking.tilt_gain
+            );
+        }
+    }
+    write_atomic(path, csv.as_bytes())
+}
+
 /// Writes the report of `records` into `index.results`; returns the written paths.
 pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRecord]) -> Result<Vec<PathBuf>, ExperimentError> {
     let folder = &index.results;
@@ -346,6 +372,11 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
         let score_moves = folder.join("score_move.csv");
         write_score_move_csv(records, &score_moves)?;
         written.push(score_moves);
+    }
+    if records.iter().any(|r| r.methods.iter().any(|m| m.critic_ranking.is_some())) {
+        let rankings = folder.join("critic_ranking.csv");
+        write_critic_ranking_csv(records, &rankings)?;
+        written.push(rankings);
     }
     if let Some(axis) = &index.ablation {
         let stem = format!("ablation_{}", axis.replace('.', "_"));
@@ -366,7 +397,7 @@ mod tests {
 
     fn record(seed: u64, k: u64, score: f64) -> LocomotionRecord {
         let config = crate::locomotion_config::LocomotionConfig { seed, k: k as usize, ..Default::default() };
-        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0, parameter_move: None, score_move: Vec::new(), outside_box: None };
+        let result = MethodResult { method: Method::EdaValue, scores: vec![score], returns: vec![0.0], train_seconds: 0.0, eval_seconds: 0.0, parameter_move: None, score_move: Vec::new(), outside_box: None, critic_ranking: None };
         let swept = BTreeMap::from([("k".to_string(), serde_yaml::Value::from(k))]);
         LocomotionRecord { id: format!("s{seed}-k{k}"), config, swept, dataset_rows: 1, dataset_score: 50.0, shared_seconds: BTreeMap::new(), methods: vec![result] }
     }

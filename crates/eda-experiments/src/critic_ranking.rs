@@ -1,0 +1,178 @@
+//! Diagnostic (issue 25): how well the critic ranks a state's candidates, measured in the
+//! simulator. On some of the alignment set's states, each of the K candidates (the BDM's own
+//! samples, labelled with the critic's Q) is executed from the restored state and the BDM then
+//! acts plainly for a fixed horizon, every candidate of a state with the same sampler noise
+//! (`eda_envs::candidate_returns`); the discounted return is the candidate's value under the
+//! behavior policy, the quantity the critic's Q estimates. Per state, the critic's ranking is
+//! compared with it: Spearman's correlation, and what picking by Q, by the best return or by
+//! the alignment's tilt `softmax(alpha Q / beta)` gains over the candidates' mean return.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_align::AlignmentSet;
+use eda_envs::{candidate_returns, LocomotionTask};
+use eda_models::{clip_to_box, standard_normal, Bdm, DpmSolver};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Which states and how far; off (no rollouts) while `states` is 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CriticRankingConfig {
+    /// Alignment-set states rolled out (evenly spaced over the set), K rollouts each.
+    pub states: usize,
+    /// Environment steps per rollout, the candidate's included (discounted by the critic's
+    /// discount; 0.99^100 = 0.37 of the weight lies beyond 100 steps).
+    pub horizon: usize,
+}
+
+impl Default for CriticRankingConfig {
+    fn default() -> Self {
+        Self { states: 0, horizon: 100 }
+    }
+}
+
+/// The critic's ranking against the simulator's returns, means over the states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CriticRanking {
+    /// States rolled out.
+    pub states: usize,
+    /// Steps per rollout.
+    pub horizon: usize,
+    /// The candidates' mean discounted return (the behavior policy's value).
+    pub mean_return: f64,
+    /// Spearman's rank correlation between Q and the return among a state's K candidates.
+    pub spearman: f64,
+    /// Share of the states where that correlation is positive.
+    pub positive_share: f64,
+    /// Return of the candidate with the highest Q, minus the candidates' mean return.
+    pub top_q_gain: f64,
+    /// Return of the best candidate, minus the mean: what a perfect ranking would gain.
+    pub best_gain: f64,
+    /// Mean return under the tilt's labels `softmax(alpha Q / beta)`, minus the plain mean:
+    /// how much better the alignment's target is than the behavior policy, by the simulator.
+    pub tilt_gain: f64,
+}
+
+/// Ranks (1-based) with ties given their mean rank.
+fn ranks(values: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let mut ranks = vec![0.0; values.len()];
+    let mut i = 0;
+    while i < order.len() {
+        let mut j = i;
+        while j + 1 < order.len() && values[order[j + 1]] == values[order[i]] {
+            j += 1;
+        }
+        for &o in &order[i..=j] {
+            ranks[o] = (i + j) as f64 / 2.0 + 1.0;
+        }
+        i = j + 1;
+    }
+    ranks
+}
+
+/// Spearman's rank correlation (Pearson's on the ranks); 0 where either side is constant.
+pub fn spearman(x: &[f64], y: &[f64]) -> f64 {
+    let (rx, ry) = (ranks(x), ranks(y));
+    let n = x.len() as f64;
+    let (mx, my) = (rx.iter().sum::<f64>() / n, ry.iter().sum::<f64>() / n);
+    let cov: f64 = rx.iter().zip(&ry).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let (vx, vy) = (rx.iter().map(|a| (a - mx).powi(2)).sum::<f64>(), ry.iter().map(|b| (b - my).powi(2)).sum::<f64>());
+    if vx == 0.0 || vy == 0.0 {
+        0.0
+    } else {
+        cov / (vx * vy).sqrt()
+    }
+}
+
+/// The summary of `q` against `returns`, both `[M, K]` row-major, with the tilt
+/// `softmax(sharpness q)` per state (`sharpness` = alpha / beta).
+pub fn summarise(q: &[f64], returns: &[f64], k: usize, sharpness: f64, horizon: usize) -> CriticRanking {
+    let m = q.len() / k;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mut corr, mut positive, mut top, mut best, mut tilt, mut value) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (q, g) in q.chunks_exact(k).zip(returns.chunks_exact(k)) {
+        let plain = mean(g);
+        let rho = spearman(q, g);
+        corr += rho;
+        positive += f64::from(u8::from(rho > 0.0));
+        let argmax = (0..k).max_by(|&a, &b| q[a].total_cmp(&q[b])).expect("k >= 1");
+        top += g[argmax] - plain;
+        best += g.iter().copied().fold(f64::NEG_INFINITY, f64::max) - plain;
+        let q_max = q[argmax];
+        let weights: Vec<f64> = q.iter().map(|&x| (sharpness * (x - q_max)).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        tilt += weights.iter().zip(g).map(|(w, r)| w / total * r).sum::<f64>() - plain;
+        value += plain;
+    }
+    let per = |x: f64| x / m as f64;
+    CriticRanking { states: m, horizon, mean_return: per(value), spearman: per(corr), positive_share: per(positive), top_q_gain: per(top), best_gain: per(best), tilt_gain: per(tilt) }
+}
+
+/// Rolls out `config.states` of `set`'s states (K candidates each, `behavior` continuing with
+/// `solver`'s plain samples clipped to `action_box`, common noise per state) and summarises the
+/// critic's labels against the returns.
+#[allow(clippy::too_many_arguments)]
+pub fn critic_ranking(
+    task: LocomotionTask,
+    set: &AlignmentSet,
+    behavior: &Bdm,
+    solver: &DpmSolver,
+    action_box: (&[f32], &[f32]),
+    config: &CriticRankingConfig,
+    (discount, sharpness): (f64, f64),
+    seed: u64,
+    device: &Device,
+) -> Result<CriticRanking, String> {
+    let rows = set.spread_states(config.states);
+    let (s, a, k) = (set.state_dim, set.action_dim, set.k);
+    let states = eda_data::gather_rows(&set.states, s, &rows);
+    let candidates = eda_data::gather_rows(&set.actions, k * a, &rows);
+    let q: Vec<f64> = eda_data::gather_rows(&set.values, k, &rows).into_iter().map(f64::from).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let policy = |observations: &[f32], groups: &[usize]| -> Result<Vec<f32>, eda_envs::EnvError> {
+        let noise: Vec<f32> = standard_normal(rows.len(), a, &mut rng, device).into_data().iter::<f32>().collect();
+        let x: Vec<f32> = groups.iter().flat_map(|&g| noise[g * a..(g + 1) * a].iter().copied()).collect();
+        let n = groups.len();
+        let x = Tensor::<2>::from_data(TensorData::new(x, [n, a]), device);
+        let obs = Tensor::<2>::from_data(TensorData::new(observations.to_vec(), [n, s]), device);
+        let actions = clip_to_box(solver.solve_in_chunks(behavior, x, Some(obs)), action_box.0, action_box.1);
+        Ok(actions.into_data().iter::<f32>().collect())
+    };
+    let returns = candidate_returns(task, &states, &candidates, k, config.horizon, discount, policy).map_err(|e| e.to_string())?;
+    Ok(summarise(&q, &returns, k, sharpness, config.horizon))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spearman_matches_its_closed_form() {
+        // No ties: 1 - 6 sum d^2 / (n (n^2 - 1)); d = (0, 1, 1, 0) gives 1 - 12 / 60.
+        assert!((spearman(&[1.0, 2.0, 3.0, 4.0], &[10.0, 30.0, 20.0, 40.0]) - 0.8).abs() < 1e-12);
+        assert!((spearman(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+        // Ties share their mean rank: ranks (1.5, 1.5, 3) against (1, 2, 3): r = 0.866.
+        assert!((spearman(&[5.0, 5.0, 7.0], &[1.0, 2.0, 3.0]) - 0.75f64.sqrt()).abs() < 1e-12);
+        assert_eq!(spearman(&[1.0, 1.0], &[1.0, 2.0]), 0.0);
+    }
+
+    #[test]
+    fn a_critic_that_is_the_return_ranks_perfectly_and_its_negation_worst() {
+        let returns = [1.0, 4.0, 2.0, 3.0, 8.0, 6.0, 7.0, 5.0];
+        let exact = summarise(&returns, &returns, 4, 1e6, 100);
+        assert_eq!((exact.states, exact.spearman, exact.positive_share), (2, 1.0, 1.0));
+        assert!((exact.mean_return - 4.5).abs() < 1e-12);
+        assert!((exact.top_q_gain - 1.5).abs() < 1e-12 && (exact.best_gain - 1.5).abs() < 1e-12);
+        // A very sharp tilt is the argmax.
+        assert!((exact.tilt_gain - 1.5).abs() < 1e-9);
+        let negated: Vec<f64> = returns.iter().map(|r| -r).collect();
+        let backwards = summarise(&negated, &returns, 4, 0.0, 100);
+        assert_eq!((backwards.spearman, backwards.positive_share), (-1.0, 0.0));
+        assert!((backwards.top_q_gain + 1.5).abs() < 1e-12);
+        // A flat tilt (sharpness 0) is the plain mean.
+        assert!(backwards.tilt_gain.abs() < 1e-12);
+    }
+}
