@@ -24,11 +24,15 @@ pub struct CriticRankingConfig {
     /// Environment steps per rollout, the candidate's included (discounted by the critic's
     /// discount; 0.99^100 = 0.37 of the weight lies beyond 100 steps).
     pub horizon: usize,
+    /// Measure on the states best-of-n's own episodes visit (its evaluation's seeds, one state
+    /// every `horizon` steps per live episode) with K fresh BDM candidates each, labelled by
+    /// the critic, instead of on the alignment set's dataset states.
+    pub visited: bool,
 }
 
 impl Default for CriticRankingConfig {
     fn default() -> Self {
-        Self { states: 0, horizon: 100 }
+        Self { states: 0, horizon: 100, visited: false }
     }
 }
 
@@ -111,38 +115,66 @@ pub fn summarise(q: &[f64], returns: &[f64], k: usize, sharpness: f64, horizon: 
     CriticRanking { states: m, horizon, mean_return: per(value), spearman: per(corr), positive_share: per(positive), top_q_gain: per(top), best_gain: per(best), tilt_gain: per(tilt) }
 }
 
-/// Rolls out `config.states` of `set`'s states (K candidates each, `behavior` continuing with
-/// `solver`'s plain samples clipped to `action_box`, common noise per state) and summarises the
-/// critic's labels against the returns.
+/// A state's candidates and their labels: `states` `[M, |S|]`, `candidates` `[M, K, |A|]`,
+/// `q` `[M, K]`.
+pub struct LabelledCandidates {
+    /// The states.
+    pub states: Vec<f32>,
+    /// K candidates per state, grouped by state.
+    pub candidates: Vec<f32>,
+    /// The critic's Q of each candidate.
+    pub q: Vec<f32>,
+    /// Candidates per state.
+    pub k: usize,
+}
+
+impl LabelledCandidates {
+    /// `count` of the alignment set's states (evenly spaced), with their candidates and labels.
+    pub fn from_set(set: &AlignmentSet, count: usize) -> Self {
+        let rows = set.spread_states(count);
+        let (s, a, k) = (set.state_dim, set.action_dim, set.k);
+        Self {
+            states: eda_data::gather_rows(&set.states, s, &rows),
+            candidates: eda_data::gather_rows(&set.actions, k * a, &rows),
+            q: eda_data::gather_rows(&set.values, k, &rows),
+            k,
+        }
+    }
+}
+
+/// Rolls out every candidate of `labelled` (`behavior` continuing with `solver`'s plain
+/// samples, clipped by the solver's config, common noise per state) and summarises the labels
+/// against the returns.
 #[allow(clippy::too_many_arguments)]
 pub fn critic_ranking(
     task: LocomotionTask,
-    set: &AlignmentSet,
+    labelled: &LabelledCandidates,
     behavior: &Bdm,
     solver: &DpmSolver,
-    action_box: (&[f32], &[f32]),
-    config: &CriticRankingConfig,
+    horizon: usize,
     (discount, sharpness): (f64, f64),
     seed: u64,
     device: &Device,
 ) -> Result<CriticRanking, String> {
-    let rows = set.spread_states(config.states);
-    let (s, a, k) = (set.state_dim, set.action_dim, set.k);
-    let states = eda_data::gather_rows(&set.states, s, &rows);
-    let candidates = eda_data::gather_rows(&set.actions, k * a, &rows);
-    let q: Vec<f64> = eda_data::gather_rows(&set.values, k, &rows).into_iter().map(f64::from).collect();
+    let (s, a, k) = (task.observation_dim(), task.action_dim(), labelled.k);
+    let m = labelled.states.len() / s;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let policy = |observations: &[f32], groups: &[usize]| -> Result<Vec<f32>, eda_envs::EnvError> {
-        let noise: Vec<f32> = standard_normal(rows.len(), a, &mut rng, device).into_data().iter::<f32>().collect();
+        let noise: Vec<f32> = standard_normal(m, a, &mut rng, device).into_data().iter::<f32>().collect();
         let x: Vec<f32> = groups.iter().flat_map(|&g| noise[g * a..(g + 1) * a].iter().copied()).collect();
         let n = groups.len();
         let x = Tensor::<2>::from_data(TensorData::new(x, [n, a]), device);
         let obs = Tensor::<2>::from_data(TensorData::new(observations.to_vec(), [n, s]), device);
-        let actions = clip_to_box(solver.solve_in_chunks(behavior, x, Some(obs)), action_box.0, action_box.1);
+        let actions = solver.solve_in_chunks(behavior, x, Some(obs));
+        let actions = match &solver.config().clip {
+            Some((low, high)) => clip_to_box(actions, low, high),
+            None => actions,
+        };
         Ok(actions.into_data().iter::<f32>().collect())
     };
-    let returns = candidate_returns(task, &states, &candidates, k, config.horizon, discount, policy).map_err(|e| e.to_string())?;
-    Ok(summarise(&q, &returns, k, sharpness, config.horizon))
+    let returns = candidate_returns(task, &labelled.states, &labelled.candidates, k, horizon, discount, policy).map_err(|e| e.to_string())?;
+    let q: Vec<f64> = labelled.q.iter().map(|&x| f64::from(x)).collect();
+    Ok(summarise(&q, &returns, k, sharpness, horizon))
 }
 
 #[cfg(test)]

@@ -31,7 +31,7 @@ use crate::ExperimentError;
 type IdqlActor<'a> = dyn Fn(Tensor<2>, &mut ChaCha8Rng) -> Result<Vec<f32>, String> + 'a;
 
 /// A policy that can fail, as the evaluator's `BatchPolicy`.
-struct FallibleActor<F>(F);
+pub(crate) struct FallibleActor<F>(pub(crate) F);
 
 impl<F: FnMut(&[f32], usize) -> Result<Vec<f32>, String>> BatchPolicy for FallibleActor<F> {
     fn act(&mut self, observations: &[f32], rows: usize) -> Result<Vec<f32>, EnvError> {
@@ -176,7 +176,7 @@ impl LocomotionStages<'_> {
 
 /// Best-of-N by the critic's Q from a diffusion policy.
 #[allow(clippy::too_many_arguments)]
-fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic: &Iql, states: Tensor<2>, rows: usize, n: usize, rng: &mut ChaCha8Rng, device: &Device) -> Result<Vec<f32>, String> {
+pub(crate) fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic: &Iql, states: Tensor<2>, rows: usize, n: usize, rng: &mut ChaCha8Rng, device: &Device) -> Result<Vec<f32>, String> {
     let mut failure = None;
     let actions = sample_best_of_n(
         model,

@@ -12,7 +12,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::critic_ranking::{critic_ranking, CriticRanking};
+use crate::critic_ranking::{critic_ranking, CriticRanking, LabelledCandidates};
+use crate::locomotion_evaluation::{best_of_n, FallibleActor};
+use eda_critic::{Critic, Iql};
 use crate::artifact_cache::{read_json, read_seconds, write_json};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
 use crate::locomotion_keys::{aligned_config, Keys};
@@ -100,14 +102,50 @@ impl LocomotionStages<'_> {
         Ok(outside as f64 / n as f64)
     }
 
-    /// [`critic_ranking`] of `model`'s candidates in `set`, the tilt of EDA value's (matched)
-    /// alpha / beta, the critic's discount.
-    fn critic_ranking(&self, model: &Bdm, c: &LocomotionConfig, set: &AlignmentSet) -> Result<CriticRanking, String> {
-        let (low, high) = &self.boxes[&c.dataset.task];
-        let solver = DpmSolver::new(c.sampler.clone(), VpSchedule::default()).map_err(|e| e.to_string())?;
+    /// [`critic_ranking`] of `model`'s candidates (the alignment set's, or fresh ones on the
+    /// states best-of-n visits), the tilt of EDA value's (matched) alpha / beta, the critic's
+    /// discount.
+    fn critic_ranking(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, set: &AlignmentSet) -> Result<CriticRanking, String> {
+        let solver = self.sampler(c)?;
         let align = aligned_config(c, Method::EdaValue).matched_to(set).map_err(|e| e.to_string())?;
+        let labelled = if c.critic_ranking.visited {
+            self.visited_candidates(model, c, keys, &solver)?
+        } else {
+            LabelledCandidates::from_set(set, c.critic_ranking.states)
+        };
         let seed = crate::locomotion_keys::stage_seed(c.seed, "critic_ranking");
-        critic_ranking(c.dataset.task, set, model, &solver, (low, high), &c.critic_ranking, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
+        critic_ranking(c.dataset.task, &labelled, model, &solver, c.critic_ranking.horizon, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
+    }
+
+    /// The states best-of-n's episodes visit (its evaluation's seeds; every live episode's
+    /// state at steps 0, horizon, 2 horizon, ...), at most `critic_ranking.states` spread over
+    /// them, each with K fresh samples of `model` labelled by the critic.
+    fn visited_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<LabelledCandidates, String> {
+        let device = &self.device;
+        let (task, k) = (c.dataset.task, c.k);
+        let s = task.observation_dim();
+        let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| e.to_string())?;
+        let states = |obs: &[f32], rows: usize| burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(obs.to_vec(), [rows, s]), device);
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "eval-best-of-n"));
+        let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
+        let (mut visited, mut step) = (Vec::new(), 0);
+        let mut policy = FallibleActor(|obs: &[f32], rows: usize| {
+            if step % c.critic_ranking.horizon == 0 {
+                visited.extend_from_slice(obs);
+            }
+            step += 1;
+            best_of_n(model, solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)
+        });
+        eda_envs::evaluate(task, &mut policy, &seeds, |_, _| {}).map_err(|e| e.to_string())?;
+        let n = visited.len() / s;
+        let rows: Vec<usize> = (0..c.critic_ranking.states.min(n)).map(|i| i * n / c.critic_ranking.states.min(n)).collect();
+        let chosen = eda_data::gather_rows(&visited, s, &rows);
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "critic_ranking_candidates"));
+        let candidates = solver.sample(model, Some(states(&chosen, rows.len())), rows.len(), k, &mut rng, device).map_err(|e| e.to_string())?;
+        let candidates: Vec<f32> = candidates.into_data().iter::<f32>().collect();
+        let repeated: Vec<f32> = chosen.chunks_exact(s).flat_map(|row| std::iter::repeat_n(row, k).flatten().copied()).collect();
+        let q = critic.q_values(&repeated, &candidates, 4096, device).map_err(|e| e.to_string())?;
+        Ok(LabelledCandidates { states: chosen, candidates, q, k })
     }
 
     /// Every run's record, written to `out/runs/<id>/result.json`.
@@ -175,7 +213,7 @@ impl LocomotionStages<'_> {
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if method == Method::BestOfN && c.critic_ranking.states > 0 {
-                    result.critic_ranking = Some(self.critic_ranking(&acted, c, set).map_err(fail)?);
+                    result.critic_ranking = Some(self.critic_ranking(&acted, c, keys, set).map_err(fail)?);
                 }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
