@@ -192,6 +192,8 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("episodes: 2", "episodes: 2\n  perturbation: {random-signs: 0.001}"), "locomotion.perturbation"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  methods: [best-of-n]\n  perturbation: {random-signs: -1}"), "locomotion.perturbation.random-signs"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  finetune: behavior-cloning"), "locomotion.finetune"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  critic_ranking: {states: 4, horizon: 1001}"), "locomotion.critic_ranking.horizon"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  critic_ranking: {states: 4, visit: true}"), "locomotion.critic_ranking"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();
