@@ -5,15 +5,8 @@
 
 use eda_envs::{candidate_returns, restore_observation, LocomotionEnv, LocomotionTask};
 
-/// A fixed deterministic policy: `a = 0.8 tanh(W s + b)`, which makes the hopper fall.
-fn act_row(s: &[f32], action_dim: usize) -> Vec<f32> {
-    (0..action_dim)
-        .map(|j| {
-            let z: f32 = s.iter().enumerate().map(|(i, x)| x * ((i * 7 + j * 3) % 5) as f32 * 0.3 - x * 0.2).sum::<f32>() + 0.1 * j as f32;
-            0.8 * z.tanh()
-        })
-        .collect()
-}
+mod fixed_policy;
+use fixed_policy::act_row;
 
 /// An environment some steps into an episode (moved in x, with velocities).
 fn walked(task: LocomotionTask, steps: usize) -> LocomotionEnv {

@@ -4,16 +4,8 @@
 
 use eda_envs::{evaluate, LocomotionEnv, LocomotionTask};
 
-/// A fixed deterministic policy, row by row: `a = 0.8 tanh(W s + b)` with a W that makes the
-/// hopper fall at different times for different reset noise.
-fn act_row(s: &[f32], action_dim: usize) -> Vec<f32> {
-    (0..action_dim)
-        .map(|j| {
-            let z: f32 = s.iter().enumerate().map(|(i, x)| x * ((i * 7 + j * 3) % 5) as f32 * 0.3 - x * 0.2).sum::<f32>() + 0.1 * j as f32;
-            0.8 * z.tanh()
-        })
-        .collect()
-}
+mod fixed_policy;
+use fixed_policy::act_row;
 
 #[test]
 fn batched_returns_equal_the_same_episodes_run_alone() {
