@@ -1,5 +1,5 @@
 //! Monte-Carlo values of candidate actions, from the simulator instead of a critic: each
-//! dataset state is restored into MuJoCo once per candidate, the candidate is executed, then a
+//! dataset state is restored into MuJoCo once per candidate ([`LocomotionEnv::set_observation`]), the candidate is executed, then a
 //! policy acts for the rest of a fixed horizon; the discounted return is the candidate's value
 //! under that policy. Rows of one state form a group, so a policy can give every candidate of
 //! a state the same noise (common random numbers: the returns of a state's candidates then
@@ -7,19 +7,6 @@
 
 use crate::locomotion_env::load_model;
 use crate::{EnvError, LocomotionEnv, LocomotionTask, EPISODE_LIMIT};
-
-/// Restores `env` to the state an observation describes: the observation is qpos without the x
-/// coordinate, then qvel, so x is set to 0 (no task's dynamics or reward depends on it). Exact
-/// unless the task clipped a velocity in the observation.
-pub fn restore_observation(env: &mut LocomotionEnv, observation: &[f64]) -> Result<Vec<f64>, EnvError> {
-    let nq = env.qpos().len();
-    let nv = env.qvel().len();
-    if observation.len() != nq - 1 + nv {
-        return Err(EnvError::Invalid { what: format!("{}: an observation of {} values, the task has {}", env.task(), observation.len(), nq - 1 + nv) });
-    }
-    let qpos: Vec<f64> = std::iter::once(0.0).chain(observation[..nq - 1].iter().copied()).collect();
-    env.set_state(&qpos, &observation[nq - 1..])
-}
 
 /// The discounted return `sum_{h < horizon} discount^h r_h` of each candidate: `states` is
 /// `[M, |S|]`, `candidates` `[M * k, |A|]` grouped by state. The first action is the candidate;
@@ -47,7 +34,7 @@ pub fn candidate_returns(
     let mut observations = Vec::with_capacity(rows);
     for (i, env) in envs.iter_mut().enumerate() {
         let state: Vec<f64> = states[(i / k) * s..(i / k + 1) * s].iter().map(|&x| x as f64).collect();
-        observations.push(restore_observation(env, &state)?);
+        observations.push(env.set_observation(&state)?);
     }
     let mut returns = vec![0.0; rows];
     let mut live = vec![true; rows];

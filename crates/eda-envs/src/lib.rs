@@ -36,7 +36,7 @@ mod sac_training;
 mod vector_evaluator;
 
 #[cfg(feature = "mujoco")]
-pub use candidate_returns::{candidate_returns, restore_observation};
+pub use candidate_returns::candidate_returns;
 pub use d4rl_score::{normalized_score, ReferenceReturns};
 pub use error::EnvError;
 pub use locomotion_task::{HealthyRanges, LocomotionTask, ResetNoise, EPISODE_LIMIT};

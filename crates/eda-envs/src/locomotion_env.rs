@@ -132,6 +132,18 @@ impl LocomotionEnv {
         Ok(self.observation())
     }
 
+    /// A new episode from the state an [`observation`](Self::observation) describes, with x
+    /// set to 0 (no task's dynamics or reward depends on it). Exact unless the task clipped a
+    /// velocity in the observation.
+    pub fn set_observation(&mut self, observation: &[f64]) -> Result<Vec<f64>, EnvError> {
+        let (nq, nv) = (self.init_qpos.len(), self.init_qvel.len());
+        if observation.len() != nq - 1 + nv {
+            return Err(EnvError::Invalid { what: format!("{}: an observation of {} values, the task has {}", self.task, observation.len(), nq - 1 + nv) });
+        }
+        let qpos: Vec<f64> = std::iter::once(0.0).chain(observation[..nq - 1].iter().copied()).collect();
+        self.set_state(&qpos, &observation[nq - 1..])
+    }
+
     /// qpos without the x coordinate, then qvel (clipped to +-10 where the task clips).
     pub fn observation(&self) -> Vec<f64> {
         let clip = self.task.velocity_clip();

@@ -3,7 +3,7 @@
 //! value is the discounted return of that candidate followed by the policy, zero after a fall.
 #![cfg(feature = "mujoco")]
 
-use eda_envs::{candidate_returns, restore_observation, LocomotionEnv, LocomotionTask};
+use eda_envs::{candidate_returns, LocomotionEnv, LocomotionTask};
 
 mod fixed_policy;
 use fixed_policy::act_row;
@@ -33,7 +33,7 @@ fn a_restored_state_continues_as_the_original() {
         original.set_state(&qpos, &qvel).unwrap();
         let observation = original.observation();
         let mut restored = LocomotionEnv::new(task).unwrap();
-        assert_eq!(restore_observation(&mut restored, &observation).unwrap(), observation, "{task}");
+        assert_eq!(restored.set_observation(&observation).unwrap(), observation, "{task}");
         for h in 0..20 {
             let row: Vec<f32> = original.observation().iter().map(|&x| x as f32).collect();
             let action = act_row(&row, task.action_dim());
@@ -70,7 +70,7 @@ fn candidate_values_are_discounted_returns_of_the_candidate_then_the_policy() {
     for (i, &value) in values.iter().enumerate() {
         let mut env = LocomotionEnv::new(task).unwrap();
         let state: Vec<f64> = states[(i / k) * s..(i / k + 1) * s].iter().map(|&x| x as f64).collect();
-        restore_observation(&mut env, &state).unwrap();
+        env.set_observation(&state).unwrap();
         let (mut expected, mut weight) = (0.0, 1.0);
         let mut action = candidates[i * a..(i + 1) * a].to_vec();
         for _ in 0..horizon {

@@ -10,7 +10,7 @@
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_align::AlignmentSet;
 use eda_envs::{candidate_returns, LocomotionTask};
-use eda_models::{clip_to_box, standard_normal, Bdm, DpmSolver};
+use eda_models::{standard_normal, Bdm, DpmSolver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -115,40 +115,14 @@ pub fn summarise(q: &[f64], returns: &[f64], k: usize, sharpness: f64, horizon: 
     CriticRanking { states: m, horizon, mean_return: per(value), spearman: per(corr), positive_share: per(positive), top_q_gain: per(top), best_gain: per(best), tilt_gain: per(tilt) }
 }
 
-/// A state's candidates and their labels: `states` `[M, |S|]`, `candidates` `[M, K, |A|]`,
-/// `q` `[M, K]`.
-pub struct LabelledCandidates {
-    /// The states.
-    pub states: Vec<f32>,
-    /// K candidates per state, grouped by state.
-    pub candidates: Vec<f32>,
-    /// The critic's Q of each candidate.
-    pub q: Vec<f32>,
-    /// Candidates per state.
-    pub k: usize,
-}
-
-impl LabelledCandidates {
-    /// `count` of the alignment set's states (evenly spaced), with their candidates and labels.
-    pub fn from_set(set: &AlignmentSet, count: usize) -> Self {
-        let rows = set.spread_states(count);
-        let (s, a, k) = (set.state_dim, set.action_dim, set.k);
-        Self {
-            states: eda_data::gather_rows(&set.states, s, &rows),
-            candidates: eda_data::gather_rows(&set.actions, k * a, &rows),
-            q: eda_data::gather_rows(&set.values, k, &rows),
-            k,
-        }
-    }
-}
-
-/// Rolls out every candidate of `labelled` (`behavior` continuing with `solver`'s plain
-/// samples, clipped by the solver's config, common noise per state) and summarises the labels
-/// against the returns.
+/// Rolls out every candidate of `count` of `set`'s states (evenly spaced; `behavior`
+/// continuing with `solver`'s plain samples, common noise per state) and summarises the set's
+/// labels against the returns.
 #[allow(clippy::too_many_arguments)]
 pub fn critic_ranking(
     task: LocomotionTask,
-    labelled: &LabelledCandidates,
+    set: &AlignmentSet,
+    count: usize,
     behavior: &Bdm,
     solver: &DpmSolver,
     horizon: usize,
@@ -156,8 +130,10 @@ pub fn critic_ranking(
     seed: u64,
     device: &Device,
 ) -> Result<CriticRanking, String> {
-    let (s, a, k) = (task.observation_dim(), task.action_dim(), labelled.k);
-    let m = labelled.states.len() / s;
+    let rows = set.spread_states(count);
+    let (s, a, k, m) = (set.state_dim, set.action_dim, set.k, rows.len());
+    let states = eda_data::gather_rows(&set.states, s, &rows);
+    let candidates = eda_data::gather_rows(&set.actions, k * a, &rows);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let policy = |observations: &[f32], groups: &[usize]| -> Result<Vec<f32>, eda_envs::EnvError> {
         let noise: Vec<f32> = standard_normal(m, a, &mut rng, device).into_data().iter::<f32>().collect();
@@ -165,15 +141,10 @@ pub fn critic_ranking(
         let n = groups.len();
         let x = Tensor::<2>::from_data(TensorData::new(x, [n, a]), device);
         let obs = Tensor::<2>::from_data(TensorData::new(observations.to_vec(), [n, s]), device);
-        let actions = solver.solve_in_chunks(behavior, x, Some(obs));
-        let actions = match &solver.config().clip {
-            Some((low, high)) => clip_to_box(actions, low, high),
-            None => actions,
-        };
-        Ok(actions.into_data().iter::<f32>().collect())
+        Ok(solver.sample_from_noise(behavior, x, Some(obs)).into_data().iter::<f32>().collect())
     };
-    let returns = candidate_returns(task, &labelled.states, &labelled.candidates, k, horizon, discount, policy).map_err(|e| e.to_string())?;
-    let q: Vec<f64> = labelled.q.iter().map(|&x| f64::from(x)).collect();
+    let returns = candidate_returns(task, &states, &candidates, k, horizon, discount, policy).map_err(|e| e.to_string())?;
+    let q: Vec<f64> = eda_data::gather_rows(&set.values, k, &rows).into_iter().map(f64::from).collect();
     Ok(summarise(&q, &returns, k, sharpness, horizon))
 }
 

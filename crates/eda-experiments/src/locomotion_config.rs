@@ -27,8 +27,8 @@ use eda_models::{DpmSolverConfig, LearningRateDecay, NetConfig, PretrainConfig};
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
-use crate::critic_ranking::CriticRankingConfig;
 use crate::config::{check_name, check_sweep, config_error, merge, read_merged, typed, typed_over_defaults};
+use crate::critic_ranking::CriticRankingConfig;
 use crate::sweep::{combinations, run_suffix, set_path};
 use crate::ExperimentError;
 

@@ -58,12 +58,11 @@ impl LocomotionStages<'_> {
         let solver = self.sampler(c).map_err(|e| fail(&e))?;
         let model_path = cache.path(c.model_stage(method), &keys.models[&method], "ckpt");
         let s = task.observation_dim();
-        let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, &format!("eval-{method}")));
+        let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, method));
         let states = |obs: &[f32], rows: usize| Tensor::<2>::from_data(TensorData::new(obs.to_vec(), [rows, s]), device);
         let bar = log.bar(format!("{} {method} eval", c.dataset), c.episodes);
         let start = Instant::now();
-        // Episode seeds apart from the SAC evaluations' and from each other training seed's.
-        let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
+        let seeds = episode_seeds(c);
         let mut on_step = |step: usize, live: usize| {
             if step % 50 == 0 {
                 bar.set_message(format!("step {step}, {live} live"));
@@ -172,6 +171,17 @@ impl LocomotionStages<'_> {
             }
         }
     }
+}
+
+/// The reset seeds of a run's evaluation episodes: apart from the SAC evaluations' and from each
+/// other training seed's.
+pub(crate) fn episode_seeds(c: &LocomotionConfig) -> Vec<u64> {
+    (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect()
+}
+
+/// The seed of a method's evaluation RNG (its samples, in episode order).
+pub(crate) fn eval_seed(c: &LocomotionConfig, method: Method) -> u64 {
+    stage_seed(c.seed, &format!("eval-{method}"))
 }
 
 /// Best-of-N by the critic's Q from a diffusion policy.

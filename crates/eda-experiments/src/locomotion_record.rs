@@ -5,19 +5,18 @@
 
 use std::collections::BTreeMap;
 
-use eda_critic::IqlConfig;
+use eda_critic::{Iql, IqlConfig};
 use eda_align::{score_move, AlignmentSet, ScoreMoveBin};
 use eda_models::{parameter_move, Bdm, DpmSolver, DpmSolverConfig, MoveSize, VpSchedule};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::critic_ranking::{critic_ranking, CriticRanking, LabelledCandidates};
-use crate::locomotion_evaluation::{best_of_n, FallibleActor};
-use eda_critic::{Critic, Iql};
 use crate::artifact_cache::{read_json, read_seconds, write_json};
+use crate::critic_ranking::{critic_ranking, CriticRanking};
+use crate::locomotion_evaluation::{best_of_n, episode_seeds, eval_seed, FallibleActor};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
-use crate::locomotion_keys::{aligned_config, Keys};
+use crate::locomotion_keys::{aligned_config, stage_seed, Keys};
 use crate::locomotion_runner::{critic_config, LocomotionStages};
 use crate::training_stage::stage_failed;
 use crate::ExperimentError;
@@ -95,7 +94,7 @@ impl LocomotionStages<'_> {
         let n = rows.len();
         let states = eda_data::gather_rows(&set.states, set.state_dim, &rows);
         let states = burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(states, [n, set.state_dim]), &self.device);
-        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "outside_box"));
+        let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "outside_box"));
         let actions = solver.sample(model, Some(states), n, 1, &mut rng, &self.device).map_err(|e| e.to_string())?;
         let actions: Vec<f32> = actions.into_data().try_into_vec::<f32>().map_err(|e| format!("{e:?}"))?;
         let outside = actions.chunks_exact(low.len()).filter(|a| a.iter().zip(low.iter().zip(high)).any(|(x, (lo, hi))| x < lo || x > hi)).count();
@@ -108,26 +107,28 @@ impl LocomotionStages<'_> {
     fn critic_ranking(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, set: &AlignmentSet) -> Result<CriticRanking, String> {
         let solver = self.sampler(c)?;
         let align = aligned_config(c, Method::EdaValue).matched_to(set).map_err(|e| e.to_string())?;
-        let labelled = if c.critic_ranking.visited {
-            self.visited_candidates(model, c, keys, &solver)?
+        let visited;
+        let measured = if c.critic_ranking.visited {
+            visited = self.visited_candidates(model, c, keys, &solver)?;
+            &visited
         } else {
-            LabelledCandidates::from_set(set, c.critic_ranking.states)
+            set
         };
-        let seed = crate::locomotion_keys::stage_seed(c.seed, "critic_ranking");
-        critic_ranking(c.dataset.task, &labelled, model, &solver, c.critic_ranking.horizon, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
+        let seed = stage_seed(c.seed, "critic_ranking");
+        let (count, horizon) = (c.critic_ranking.states, c.critic_ranking.horizon);
+        critic_ranking(c.dataset.task, measured, count, model, &solver, horizon, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
     }
 
-    /// The states best-of-n's episodes visit (its evaluation's seeds; every live episode's
+    /// The states best-of-n's episodes visit (its evaluation's episodes; every live episode's
     /// state at steps 0, horizon, 2 horizon, ...), at most `critic_ranking.states` spread over
-    /// them, each with K fresh samples of `model` labelled by the critic.
-    fn visited_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<LabelledCandidates, String> {
+    /// them, as an alignment set: K fresh samples of `model` each, labelled by the critic.
+    fn visited_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<AlignmentSet, String> {
         let device = &self.device;
-        let (task, k) = (c.dataset.task, c.k);
+        let task = c.dataset.task;
         let s = task.observation_dim();
         let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| e.to_string())?;
         let states = |obs: &[f32], rows: usize| burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(obs.to_vec(), [rows, s]), device);
-        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "eval-best-of-n"));
-        let seeds: Vec<u64> = (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, Method::BestOfN));
         let (mut visited, mut step) = (Vec::new(), 0);
         let mut policy = FallibleActor(|obs: &[f32], rows: usize| {
             if step % c.critic_ranking.horizon == 0 {
@@ -136,16 +137,12 @@ impl LocomotionStages<'_> {
             step += 1;
             best_of_n(model, solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)
         });
-        eda_envs::evaluate(task, &mut policy, &seeds, |_, _| {}).map_err(|e| e.to_string())?;
+        eda_envs::evaluate(task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
         let n = visited.len() / s;
-        let rows: Vec<usize> = (0..c.critic_ranking.states.min(n)).map(|i| i * n / c.critic_ranking.states.min(n)).collect();
-        let chosen = eda_data::gather_rows(&visited, s, &rows);
-        let mut rng = ChaCha8Rng::seed_from_u64(crate::locomotion_keys::stage_seed(c.seed, "critic_ranking_candidates"));
-        let candidates = solver.sample(model, Some(states(&chosen, rows.len())), rows.len(), k, &mut rng, device).map_err(|e| e.to_string())?;
-        let candidates: Vec<f32> = candidates.into_data().iter::<f32>().collect();
-        let repeated: Vec<f32> = chosen.chunks_exact(s).flat_map(|row| std::iter::repeat_n(row, k).flatten().copied()).collect();
-        let q = critic.q_values(&repeated, &candidates, 4096, device).map_err(|e| e.to_string())?;
-        Ok(LabelledCandidates { states: chosen, candidates, q, k })
+        let m = c.critic_ranking.states.min(n);
+        let chosen = eda_data::gather_rows(&visited, s, &(0..m).map(|i| i * n / m).collect::<Vec<_>>());
+        let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "critic_ranking_candidates"));
+        AlignmentSet::from_critic(model, solver, &chosen, c.k, m, &critic, &mut rng, device).map_err(|e| e.to_string())
     }
 
     /// Every run's record, written to `out/runs/<id>/result.json`.

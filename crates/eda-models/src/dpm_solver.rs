@@ -161,11 +161,17 @@ impl DpmSolver {
             }
         }
         let x = standard_normal(batch * per_state, action_dim, rng, device);
+        Ok(self.sample_from_noise(model, x, states))
+    }
+
+    /// The samples that the noise `x` (`[B, |A|]`, at `t = 1`) solves to, clipped as the config
+    /// says: [`DpmSolver::sample`] with the caller's noise (for noise shared across rows).
+    pub fn sample_from_noise(&self, model: &impl NoisePredictor, x: Tensor<2>, states: Option<Tensor<2>>) -> Tensor<2> {
         let x = self.solve_in_chunks(model, x, states);
-        Ok(match &self.config.clip {
+        match &self.config.clip {
             Some((low, high)) => clip_to_box(x, low, high),
             None => x,
-        })
+        }
     }
 
     /// [`DpmSolver::solve`] on pieces of 512 rows, in parallel on the current rayon
