@@ -6,6 +6,8 @@
 //! behavior policy, the quantity the critic's Q estimates. Per state, the critic's ranking is
 //! compared with it: Spearman's correlation, and what picking by Q, by the best return or by
 //! the alignment's tilt `softmax(alpha Q / beta)` gains over the candidates' mean return.
+//! Across states, it also asks whether Q's pick leans the same way in every state (a bias that
+//! best-of-n repeats at every step of an episode), whatever the returns say.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_align::AlignmentSet;
@@ -56,6 +58,54 @@ pub struct CriticRanking {
     /// Mean return under the tilt's labels `softmax(alpha Q / beta)`, minus the plain mean:
     /// how much better the alignment's target is than the behavior policy, by the simulator.
     pub tilt_gain: f64,
+    /// How systematically the top-Q candidate sits off its state's candidates, in the action
+    /// dimension where it does most: per state, the pick's offset from the candidates' mean in
+    /// their standard deviations; per dimension, Student's t of that offset over the states;
+    /// the largest |t|. Picks unrelated to the action's direction give about the largest of
+    /// |A| standard normals (1-2.5); a critic that prefers one direction in every state gives
+    /// far more. NaN with fewer than two states.
+    #[serde(default)]
+    pub shift_t: f64,
+    /// The mean offset (in candidate standard deviations) in that dimension, with its sign.
+    #[serde(default)]
+    pub shift: f64,
+    /// That action dimension (0-based).
+    #[serde(default)]
+    pub shift_dimension: usize,
+}
+
+/// [`CriticRanking`]'s `shift_t`, `shift` and `shift_dimension` of the argmax-Q picks: `q` is
+/// `[M, K]`, `actions` `[M, K, A]`, both row-major.
+pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, f64, usize) {
+    let m = q.len() / k;
+    let mut offsets = vec![Vec::with_capacity(m); a];
+    for (q, x) in q.chunks_exact(k).zip(actions.chunks_exact(k * a)) {
+        let pick = (0..k).max_by(|&i, &j| q[i].total_cmp(&q[j])).expect("k >= 1");
+        for (d, offsets) in offsets.iter_mut().enumerate() {
+            let column: Vec<f64> = (0..k).map(|i| f64::from(x[i * a + d])).collect();
+            let (mean, std) = mean_std(&column);
+            if std > 0.0 {
+                offsets.push((column[pick] - mean) / std);
+            }
+        }
+    }
+    let mut largest = (f64::NAN, f64::NAN, 0);
+    for (d, offsets) in offsets.iter().enumerate().filter(|(_, o)| o.len() >= 2) {
+        let (mean, std) = mean_std(offsets);
+        let t = mean * (offsets.len() as f64).sqrt() / std;
+        if largest.0.is_nan() || t.abs() > largest.0.abs() {
+            largest = (t, mean, d);
+        }
+    }
+    (largest.0.abs(), largest.1, largest.2)
+}
+
+/// Mean and sample standard deviation (n - 1; 0 for one value).
+fn mean_std(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let variance = if x.len() > 1 { x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, variance.sqrt())
 }
 
 /// Ranks (1-based) with ties given their mean rank.
@@ -92,8 +142,9 @@ pub fn spearman(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// The summary of `q` against `returns`, both `[M, K]` row-major, with the tilt
-/// `softmax(sharpness q)` per state (`sharpness` = alpha / beta).
-pub fn summarise(q: &[f64], returns: &[f64], k: usize, sharpness: f64, horizon: usize) -> CriticRanking {
+/// `softmax(sharpness q)` per state (`sharpness` = alpha / beta); `actions` are the
+/// candidates, `[M, K, A]`.
+pub fn summarise(q: &[f64], returns: &[f64], actions: &[f32], (k, a): (usize, usize), sharpness: f64, horizon: usize) -> CriticRanking {
     let m = q.len() / k;
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (mut corr, mut positive, mut top, mut best, mut tilt, mut value) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -112,7 +163,20 @@ pub fn summarise(q: &[f64], returns: &[f64], k: usize, sharpness: f64, horizon: 
         value += plain;
     }
     let per = |x: f64| x / m as f64;
-    CriticRanking { states: m, horizon, mean_return: per(value), spearman: per(corr), positive_share: per(positive), top_q_gain: per(top), best_gain: per(best), tilt_gain: per(tilt) }
+    let (shift_t, shift, shift_dimension) = selection_shift(q, actions, k, a);
+    CriticRanking {
+        states: m,
+        horizon,
+        mean_return: per(value),
+        spearman: per(corr),
+        positive_share: per(positive),
+        top_q_gain: per(top),
+        best_gain: per(best),
+        tilt_gain: per(tilt),
+        shift_t,
+        shift,
+        shift_dimension,
+    }
 }
 
 /// Rolls out every candidate of `count` of `set`'s states (evenly spaced; `behavior`
@@ -145,7 +209,7 @@ pub fn critic_ranking(
     };
     let returns = candidate_returns(task, &states, &candidates, k, horizon, discount, policy).map_err(|e| e.to_string())?;
     let q: Vec<f64> = eda_data::gather_rows(&set.values, k, &rows).into_iter().map(f64::from).collect();
-    Ok(summarise(&q, &returns, k, sharpness, horizon))
+    Ok(summarise(&q, &returns, &candidates, (k, a), sharpness, horizon))
 }
 
 #[cfg(test)]
@@ -165,17 +229,39 @@ mod tests {
     #[test]
     fn a_critic_that_is_the_return_ranks_perfectly_and_its_negation_worst() {
         let returns = [1.0, 4.0, 2.0, 3.0, 8.0, 6.0, 7.0, 5.0];
-        let exact = summarise(&returns, &returns, 4, 1e6, 100);
+        let actions = [0.0; 8];
+        let exact = summarise(&returns, &returns, &actions, (4, 1), 1e6, 100);
         assert_eq!((exact.states, exact.spearman, exact.positive_share), (2, 1.0, 1.0));
         assert!((exact.mean_return - 4.5).abs() < 1e-12);
         assert!((exact.top_q_gain - 1.5).abs() < 1e-12 && (exact.best_gain - 1.5).abs() < 1e-12);
         // A very sharp tilt is the argmax.
         assert!((exact.tilt_gain - 1.5).abs() < 1e-9);
         let negated: Vec<f64> = returns.iter().map(|r| -r).collect();
-        let backwards = summarise(&negated, &returns, 4, 0.0, 100);
+        let backwards = summarise(&negated, &returns, &actions, (4, 1), 0.0, 100);
         assert_eq!((backwards.spearman, backwards.positive_share), (-1.0, 0.0));
         assert!((backwards.top_q_gain + 1.5).abs() < 1e-12);
         // A flat tilt (sharpness 0) is the plain mean.
         assert!(backwards.tilt_gain.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_critic_that_prefers_one_direction_shifts_its_picks_and_an_unrelated_one_does_not() {
+        use rand::Rng;
+        // Box-Muller: one standard normal from two uniforms.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut normal = move || (-2.0 * (1.0 - rng.random::<f64>()).ln()).sqrt() * (std::f64::consts::TAU * rng.random::<f64>()).cos();
+        let (m, k, a) = (200, 16, 3);
+        let actions: Vec<f32> = (0..m * k * a).map(|_| normal() as f32).collect();
+        // Q = -a_1 in every state: the pick is each state's smallest a_1, whose offset from the
+        // mean of 16 normals is -1.80 sample standard deviations on average (std 0.36 over
+        // states, by simulation), so t is about 1.80 / 0.36 * sqrt(200) = 70.
+        let leaning: Vec<f64> = (0..m * k).map(|r| -f64::from(actions[r * a + 1])).collect();
+        let (t, shift, dimension) = selection_shift(&leaning, &actions, k, a);
+        assert!(t > 40.0 && (shift + 1.8).abs() < 0.1 && dimension == 1, "t {t}, shift {shift}, dimension {dimension}");
+        // Q independent of the actions: the picks' offsets average out (|t| of 3 standard
+        // normals stays under 3.5 with probability > 0.998).
+        let unrelated: Vec<f64> = (0..m * k).map(|_| normal()).collect();
+        let (t, shift, _) = selection_shift(&unrelated, &actions, k, a);
+        assert!(t < 3.5 && shift.abs() < 0.3, "t {t}, shift {shift}");
     }
 }

@@ -193,6 +193,25 @@ impl<'de> Deserialize<'de> for Perturbation {
     }
 }
 
+/// Diagnostic (issue 25): best-of-N picks, among each state's N candidates, the one with the
+/// largest `sign * a[dimension]` instead of the highest Q; the critic is not asked. It leans
+/// every step's pick the same way along one action coordinate, as a critic with that
+/// preference would (`critic_ranking.csv`'s `shift_t`), and nothing else.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BestOfLean {
+    /// The action coordinate (0-based).
+    pub dimension: usize,
+    /// 1 picks the largest value, -1 the smallest.
+    pub sign: f64,
+}
+
+impl Default for BestOfLean {
+    fn default() -> Self {
+        Self { dimension: 0, sign: 1.0 }
+    }
+}
+
 /// The behavior model IDQL draws its candidates from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -304,6 +323,9 @@ pub struct LocomotionConfig {
     pub episodes: usize,
     /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
     pub best_of: usize,
+    /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_of_lean: Option<BestOfLean>,
     /// IDQL's candidates and selection.
     pub idql: IdqlConfig,
     /// QGPO's energy model (its net is the BDM's shape) and guidance scale.
@@ -348,6 +370,7 @@ impl Default for LocomotionConfig {
             sampler: DpmSolverConfig::default(),
             episodes: 10,
             best_of: 4,
+            best_of_lean: None,
             idql: IdqlConfig::default(),
             qgpo: QgpoConfig::default(),
             // The behavior models' 5000 steps x 256.
@@ -382,6 +405,17 @@ impl LocomotionConfig {
         }
         if self.critic_ranking.states > 0 && !(1..=eda_envs::EPISODE_LIMIT).contains(&self.critic_ranking.horizon) {
             return fail("critic_ranking.horizon", format!("must be in 1..={}, got {}", eda_envs::EPISODE_LIMIT, self.critic_ranking.horizon));
+        }
+        if let Some(lean) = self.best_of_lean {
+            if lean.dimension >= self.dataset.task.action_dim() {
+                return fail("best_of_lean.dimension", format!("{} has {} action coordinates (0-based), got {}", self.dataset.task, self.dataset.task.action_dim(), lean.dimension));
+            }
+            if lean.sign != 1.0 && lean.sign != -1.0 {
+                return fail("best_of_lean.sign", format!("must be 1 or -1, got {}", lean.sign));
+            }
+            if self.best_of < 2 {
+                return fail("best_of_lean", "picks among best_of candidates: set best_of to at least 2".into());
+            }
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return fail("hidden", "needs at least one layer, each at least 1 wide".into());

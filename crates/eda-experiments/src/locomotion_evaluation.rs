@@ -19,7 +19,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
-use crate::locomotion_config::{IdqlModel, LocomotionConfig, Method, Perturbation};
+use crate::locomotion_config::{BestOfLean, IdqlModel, LocomotionConfig, Method, Perturbation};
 use crate::locomotion_keys::{stage_seed, Keys};
 use crate::locomotion_plan::Job;
 use crate::locomotion_record::MethodResult;
@@ -127,7 +127,7 @@ impl LocomotionStages<'_> {
             _ => {
                 let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;
                 let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;
-                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, (&critic, c.best_of_lean), states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
             }
         }
         .map_err(|e| fail(&e))?;
@@ -184,9 +184,20 @@ pub(crate) fn eval_seed(c: &LocomotionConfig, method: Method) -> u64 {
     stage_seed(c.seed, &format!("eval-{method}"))
 }
 
-/// Best-of-N by the critic's Q from a diffusion policy.
+/// Best-of-N by the critic's Q from a diffusion policy, or by `lean`'s action coordinate when
+/// that diagnostic is set.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic: &Iql, states: Tensor<2>, rows: usize, n: usize, rng: &mut ChaCha8Rng, device: &Device) -> Result<Vec<f32>, String> {
+pub(crate) fn best_of_n(
+    model: &impl NoisePredictor,
+    solver: &DpmSolver,
+    (critic, lean): (&Iql, Option<BestOfLean>),
+    states: Tensor<2>,
+    rows: usize,
+    n: usize,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<Vec<f32>, String> {
+    let a = model.action_dim();
     let mut failure = None;
     let actions = sample_best_of_n(
         model,
@@ -194,12 +205,12 @@ pub(crate) fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic:
         Some(states),
         rows,
         n,
-        |s, a| match critic.q_values(s.unwrap_or_default(), a, 4096, device) {
-            Ok(q) => q,
-            Err(e) => {
+        |s, actions| match lean {
+            Some(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
+            None => critic.q_values(s.unwrap_or_default(), actions, 4096, device).unwrap_or_else(|e| {
                 failure = Some(e.to_string());
-                vec![0.0; a.len() / model.action_dim()]
-            }
+                vec![0.0; actions.len() / a]
+            }),
         },
         rng,
         device,
@@ -208,5 +219,37 @@ pub(crate) fn best_of_n(model: &impl NoisePredictor, solver: &DpmSolver, critic:
     match failure {
         Some(e) => Err(e),
         None => Ok(actions),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use eda_critic::IqlNetConfig;
+    use eda_models::{BdmConfig, DpmSolverConfig, NetConfig};
+
+    use super::*;
+
+    /// With the lean, best-of-n returns each state's candidate with the largest (sign 1) or
+    /// smallest (sign -1) value of the leaned coordinate: the candidates are redrawn from the
+    /// same seed, which gives the same samples.
+    #[test]
+    fn the_lean_picks_the_extreme_candidate_along_its_coordinate() {
+        let device = Device::flex();
+        let (s, a, n, rows) = (3, 2, 4, 5);
+        let net = NetConfig { state_dim: s, action_dim: a, action_width: 8, state_width: 8, hidden: 48, blocks: 1, ..NetConfig::toy() };
+        let model = Bdm::new(BdmConfig { net, ..Default::default() }, 0, &device).unwrap();
+        let critic = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: vec![8] }, 0, &device).unwrap();
+        let solver = DpmSolver::new(DpmSolverConfig::default(), model.config().schedule).unwrap();
+        let states = || Tensor::<2>::from_data(TensorData::new((0..rows * s).map(|i| i as f32 / 10.0).collect::<Vec<f32>>(), [rows, s]), &device);
+        let candidates: Vec<f32> = solver.sample(&model, Some(states()), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap().into_data().iter::<f32>().collect();
+        for (dimension, sign) in [(1, 1.0), (1, -1.0), (0, 1.0)] {
+            let lean = BestOfLean { dimension, sign };
+            let picked = best_of_n(&model, &solver, (&critic, Some(lean)), states(), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap();
+            for (state, pick) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)) {
+                let extreme = state.chunks_exact(a).map(|x| sign as f32 * x[dimension]).fold(f32::NEG_INFINITY, f32::max);
+                assert_eq!(sign as f32 * pick[dimension], extreme, "dimension {dimension}, sign {sign}");
+                assert!(state.chunks_exact(a).any(|x| x == pick), "the pick is one of the state's candidates");
+            }
+        }
     }
 }

@@ -1,8 +1,8 @@
 //! The cache keys of a locomotion run: each artifact's key is a hash of exactly the fields its
 //! stage reads, and of the keys of the artifacts it reads (a K sweep shares the behavior model
-//! and the critic). The diagnostic fields (`perturbation`, `shuffled_labels`, `finetune`) change
-//! only the keys of the artifacts they touch, and only when set, so the table's cache serves
-//! them.
+//! and the critic). The diagnostic fields (`perturbation`, `shuffled_labels`, `finetune`,
+//! `best_of_lean`) change only the keys of the artifacts they touch, and only when set, so the
+//! table's cache serves them.
 
 use std::collections::BTreeMap;
 
@@ -80,6 +80,8 @@ impl Keys {
                 let key = match c.perturbation {
                     _ if m == Method::Idql => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, &c.idql, c.seed)),
                     _ if m == Method::Qgpo => stage_key("eval", &(m, model, &behavior, &c.sampler, c.episodes, c.qgpo.scale, c.seed)),
+                    // The lean replaces the critic's pick: its own key, only when set.
+                    _ if uses_critic && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };

@@ -135,7 +135,7 @@ impl LocomotionStages<'_> {
                 visited.extend_from_slice(obs);
             }
             step += 1;
-            best_of_n(model, solver, &critic, states(obs, rows), rows, c.best_of, &mut rng, device)
+            best_of_n(model, solver, (&critic, c.best_of_lean), states(obs, rows), rows, c.best_of, &mut rng, device)
         });
         eda_envs::evaluate(task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
         let n = visited.len() / s;

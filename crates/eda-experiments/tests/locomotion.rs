@@ -194,6 +194,9 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("episodes: 2", "episodes: 2\n  finetune: behavior-cloning"), "locomotion.finetune"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  critic_ranking: {states: 4, horizon: 1001}"), "locomotion.critic_ranking.horizon"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  critic_ranking: {states: 4, visit: true}"), "locomotion.critic_ranking"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_lean: {dimension: 6}"), "locomotion.best_of_lean.dimension"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_lean: {dimension: 1, sign: 0.5}"), "locomotion.best_of_lean.sign"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_lean: {dimen: 1}"), "locomotion.best_of_lean"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();
