@@ -5,10 +5,9 @@
 # myopic critic, whose greedy choices could add up to a fall)? And does Q's pick lean the same
 # way in every state (critic_ranking.csv's shift_t), a bias best-of-4 repeats at every step?
 # One-step rollouts are cheap, so 256 states, on the dataset's states and on those best-of-4's
-# own episodes visit. 3 seeds.
+# own episodes visit, on the three rows of recipe/bdm-steps-rows.yaml. 3 seeds.
 include: critic-ranking.yaml
 name: locomotion-cpu-diagnostic-critic-ranking-myopic
-datasets: [hopper-medium]
 locomotion:
   critic_ranking: {states: 256, horizon: 1}
 sweep:
