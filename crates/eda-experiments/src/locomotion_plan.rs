@@ -102,7 +102,9 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
         if methods.contains(&Method::Idql) && run.config.model_stage(Method::Idql) == "diffusion_bc" {
             levels[1].push(job(Stage::Baseline(Method::DiffusionBc), &keys.models[&Method::Idql]));
         }
-        if methods.iter().any(|m| m.alignment_loss().is_some() || *m == Method::Qgpo) {
+        // Best-of-n's record reads the set too (the share of samples outside the box, the
+        // critic-ranking diagnostic's states).
+        if methods.iter().any(|m| m.alignment_loss().is_some() || matches!(m, Method::Qgpo | Method::BestOfN)) {
             levels[2].push(job(Stage::AlignmentSet, &keys.set));
         }
         if let Some(key) = keys.models.get(&Method::IqlAwr) {

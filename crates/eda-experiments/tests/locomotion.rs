@@ -171,6 +171,13 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
         assert!(spearman.abs() <= 1.0 + 1e-9 && (0.0..=1.0).contains(&value(8)), "{csv}");
         assert!(best >= -1e-3 && top <= best + 1e-3 && tilt <= best + 1e-3, "{csv}");
     }
+
+    // Best-of-n alone, from an empty cache: its record reads the alignment set, so the plan
+    // computes the set for it too.
+    std::fs::write(&config, CONFIG.replace("episodes: 2", "episodes: 2\n  methods: [best-of-n]").replace("k: [2, 4]", "k: [2]")).unwrap();
+    let alone = dir.join("best-of-n-alone");
+    check(&run(&alone));
+    assert_eq!(count(&cache_files(&alone), "alignment_set", ".parquet"), 1);
 }
 
 #[test]
