@@ -72,11 +72,15 @@ pub struct CriticRanking {
     /// That action dimension (0-based).
     #[serde(default)]
     pub shift_dimension: usize,
+    /// Student's t of the pick's offset in every action dimension, with its sign (NaN where a
+    /// dimension's candidates never differ).
+    #[serde(default)]
+    pub shift_t_by_dimension: Vec<f64>,
 }
 
-/// [`CriticRanking`]'s `shift_t`, `shift` and `shift_dimension` of the argmax-Q picks: `q` is
-/// `[M, K]`, `actions` `[M, K, A]`, both row-major.
-pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, f64, usize) {
+/// [`CriticRanking`]'s `shift_t`, `shift`, `shift_dimension` and `shift_t_by_dimension` of the
+/// argmax-Q picks: `q` is `[M, K]`, `actions` `[M, K, A]`, both row-major.
+pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, f64, usize, Vec<f64>) {
     let m = q.len() / k;
     let mut offsets = vec![Vec::with_capacity(m); a];
     for (q, x) in q.chunks_exact(k).zip(actions.chunks_exact(k * a)) {
@@ -90,14 +94,16 @@ pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, 
         }
     }
     let mut largest = (f64::NAN, f64::NAN, 0);
+    let mut by_dimension = vec![f64::NAN; a];
     for (d, offsets) in offsets.iter().enumerate().filter(|(_, o)| o.len() >= 2) {
         let (mean, std) = mean_std(offsets);
         let t = mean * (offsets.len() as f64).sqrt() / std;
+        by_dimension[d] = t;
         if largest.0.is_nan() || t.abs() > largest.0.abs() {
             largest = (t, mean, d);
         }
     }
-    (largest.0.abs(), largest.1, largest.2)
+    (largest.0.abs(), largest.1, largest.2, by_dimension)
 }
 
 /// Mean and sample standard deviation (n - 1; 0 for one value).
@@ -163,7 +169,7 @@ pub fn summarise(q: &[f64], returns: &[f64], actions: &[f32], (k, a): (usize, us
         value += plain;
     }
     let per = |x: f64| x / m as f64;
-    let (shift_t, shift, shift_dimension) = selection_shift(q, actions, k, a);
+    let (shift_t, shift, shift_dimension, shift_t_by_dimension) = selection_shift(q, actions, k, a);
     CriticRanking {
         states: m,
         horizon,
@@ -176,6 +182,7 @@ pub fn summarise(q: &[f64], returns: &[f64], actions: &[f32], (k, a): (usize, us
         shift_t,
         shift,
         shift_dimension,
+        shift_t_by_dimension,
     }
 }
 
@@ -256,12 +263,14 @@ mod tests {
         // mean of 16 normals is -1.80 sample standard deviations on average (std 0.36 over
         // states, by simulation), so t is about 1.80 / 0.36 * sqrt(200) = 70.
         let leaning: Vec<f64> = (0..m * k).map(|r| -f64::from(actions[r * a + 1])).collect();
-        let (t, shift, dimension) = selection_shift(&leaning, &actions, k, a);
+        let (t, shift, dimension, by_dimension) = selection_shift(&leaning, &actions, k, a);
         assert!(t > 40.0 && (shift + 1.8).abs() < 0.1 && dimension == 1, "t {t}, shift {shift}, dimension {dimension}");
+        // Signed: the lean is toward smaller a_1; the other coordinates are unrelated to Q.
+        assert!(by_dimension[1] == -t && by_dimension[0].abs() < 3.5 && by_dimension[2].abs() < 3.5, "{by_dimension:?}");
         // Q independent of the actions: the picks' offsets average out (|t| of 3 standard
         // normals stays under 3.5 with probability > 0.998).
         let unrelated: Vec<f64> = (0..m * k).map(|_| normal()).collect();
-        let (t, shift, _) = selection_shift(&unrelated, &actions, k, a);
+        let (t, shift, _, _) = selection_shift(&unrelated, &actions, k, a);
         assert!(t < 3.5 && shift.abs() < 0.3, "t {t}, shift {shift}");
     }
 }

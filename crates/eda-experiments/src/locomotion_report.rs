@@ -336,11 +336,11 @@ fn relative_panels(panels: Vec<Panel>) -> Vec<Panel> {
 /// `critic_ranking.csv`: per run with best-of-n's ranking diagnostic, the critic's ranking of
 /// the alignment set's candidates against simulator rollouts (`eda_experiments::critic_ranking`).
 fn write_critic_ranking_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
-    let mut csv = String::from("run,dataset,seed,setting,states,horizon,mean_return,spearman,positive_share,top_q_gain,best_gain,tilt_gain,shift_t,shift,shift_dimension\n");
+    let mut csv = String::from("run,dataset,seed,setting,states,horizon,mean_return,spearman,positive_share,top_q_gain,best_gain,tilt_gain,shift_t,shift,shift_dimension,shift_t_by_dimension\n");
     for r in records {
         for ranking in r.methods.iter().filter_map(|m| m.critic_ranking.as_ref()) {
             csv += &format!(
-                "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.3},{:.3},{:.3},{:.2},{:.3},{}\n",
+                "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.3},{:.3},{:.3},{:.2},{:.3},{},{}\n",
                 r.id,
                 r.config.dataset,
                 r.config.seed,
@@ -355,7 +355,8 @@ fn write_critic_ranking_csv(records: &[LocomotionRecord], path: &Path) -> Result
                 ranking.tilt_gain,
                 ranking.shift_t,
                 ranking.shift,
-                ranking.shift_dimension
+                ranking.shift_dimension,
+                ranking.shift_t_by_dimension.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(";")
             );
         }
     }
