@@ -17,6 +17,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::results_store::mean_std;
+
 /// Which states and how far; off (no rollouts) while `states` is 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -84,7 +86,7 @@ pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, 
     let m = q.len() / k;
     let mut offsets = vec![Vec::with_capacity(m); a];
     for (q, x) in q.chunks_exact(k).zip(actions.chunks_exact(k * a)) {
-        let pick = (0..k).max_by(|&i, &j| q[i].total_cmp(&q[j])).expect("k >= 1");
+        let pick = top_q(q);
         for (d, offsets) in offsets.iter_mut().enumerate() {
             let column: Vec<f64> = (0..k).map(|i| f64::from(x[i * a + d])).collect();
             let (mean, std) = mean_std(&column);
@@ -106,12 +108,9 @@ pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, 
     (largest.0.abs(), largest.1, largest.2, by_dimension)
 }
 
-/// Mean and sample standard deviation (n - 1; 0 for one value).
-fn mean_std(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let variance = if x.len() > 1 { x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    (mean, variance.sqrt())
+/// The index of a state's highest-Q candidate.
+fn top_q(q: &[f64]) -> usize {
+    (0..q.len()).max_by(|&a, &b| q[a].total_cmp(&q[b])).expect("k >= 1")
 }
 
 /// Ranks (1-based) with ties given their mean rank.
@@ -159,7 +158,7 @@ pub fn summarise(q: &[f64], returns: &[f64], actions: &[f32], (k, a): (usize, us
         let rho = spearman(q, g);
         corr += rho;
         positive += f64::from(u8::from(rho > 0.0));
-        let argmax = (0..k).max_by(|&a, &b| q[a].total_cmp(&q[b])).expect("k >= 1");
+        let argmax = top_q(q);
         top += g[argmax] - plain;
         best += g.iter().copied().fold(f64::NEG_INFINITY, f64::max) - plain;
         let q_max = q[argmax];

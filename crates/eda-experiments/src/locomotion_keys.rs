@@ -80,8 +80,9 @@ impl Keys {
                 let key = match c.perturbation {
                     _ if m == Method::Idql => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, &c.idql, c.seed)),
                     _ if m == Method::Qgpo => stage_key("eval", &(m, model, &behavior, &c.sampler, c.episodes, c.qgpo.scale, c.seed)),
-                    // The lean replaces the critic's pick: its own key, only when set.
-                    _ if uses_critic && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
+                    // The lean replaces the critic's pick in best-of-n and the EDA methods (not
+                    // Diffusion-QL's own pick): their own key, only when set.
+                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };
