@@ -5,6 +5,7 @@ mod artifact_cache;
 mod artifact_lock;
 pub mod config;
 pub mod critic_job;
+pub mod critic_lean;
 #[cfg(feature = "mujoco")]
 pub mod critic_ranking;
 mod error;

@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
-use eda_align::{sample_best_of_n, select_best, Guided};
+use eda_align::{sample_best_of_n, select_best, AlignmentSet, Guided};
 use eda_critic::{idql_actions, Critic, DeterministicPolicy, Iql};
 use eda_envs::{evaluate, BatchPolicy, EnvError};
 use eda_models::checkpoint;
@@ -19,6 +19,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
+use crate::critic_lean::{shared_lean, SharedLean};
 use crate::locomotion_config::{BestOfLean, IdqlModel, LocomotionConfig, Method, Perturbation};
 use crate::locomotion_keys::{stage_seed, Keys};
 use crate::locomotion_plan::Job;
@@ -126,8 +127,11 @@ impl LocomotionStages<'_> {
             }
             _ => {
                 let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;
-                let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| fail(&e))?;
-                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, (&critic, c.best_of_lean), states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
+                let pick = self.best_of_pick(c, keys).map_err(|e| fail(&e))?;
+                if let BestOfPick::QWithoutLean(_, lean) = &pick {
+                    log.line(format!("[{}] {method}: picks by Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
+                }
+                evaluate(task, &mut FallibleActor(|obs: &[f32], rows| best_of_n(&model, &solver, &pick, states(obs, rows), rows, c.best_of, &mut rng, device)), &seeds, &mut on_step)
             }
         }
         .map_err(|e| fail(&e))?;
@@ -153,6 +157,19 @@ impl LocomotionStages<'_> {
 }
 
 impl LocomotionStages<'_> {
+    /// How best-of-n and the EDA methods pick among their candidates under `c`.
+    pub(crate) fn best_of_pick(&self, c: &LocomotionConfig, keys: &Keys) -> Result<BestOfPick, String> {
+        let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
+        if let Some(lean) = c.best_of_lean {
+            return Ok(BestOfPick::Coordinate(lean));
+        }
+        if !c.best_of_remove_lean {
+            return Ok(BestOfPick::Q(critic));
+        }
+        let set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+        Ok(BestOfPick::QWithoutLean(critic, shared_lean(&set)?))
+    }
+
     /// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the
     /// config's perturbation says (from `behavior` when given, else from the cached one).
     pub(crate) fn acted_bdm(&self, method: Method, c: &LocomotionConfig, keys: &Keys, behavior: Option<&Bdm>) -> Result<Bdm, String> {
@@ -184,13 +201,22 @@ pub(crate) fn eval_seed(c: &LocomotionConfig, method: Method) -> u64 {
     stage_seed(c.seed, &format!("eval-{method}"))
 }
 
-/// Best-of-N by the critic's Q from a diffusion policy, or by `lean`'s action coordinate when
-/// that diagnostic is set.
+/// How best-of-N picks among a state's candidates.
+pub(crate) enum BestOfPick {
+    /// The highest Q.
+    Q(Iql),
+    /// Diagnostic: the largest `sign * a[dimension]`; the critic is not asked.
+    Coordinate(BestOfLean),
+    /// Diagnostic: the highest `Q - w . a`, the critic without its shared lean.
+    QWithoutLean(Iql, SharedLean),
+}
+
+/// Best-of-N from a diffusion policy, picked as `pick` says.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn best_of_n(
     model: &impl NoisePredictor,
     solver: &DpmSolver,
-    (critic, lean): (&Iql, Option<BestOfLean>),
+    pick: &BestOfPick,
     states: Tensor<2>,
     rows: usize,
     n: usize,
@@ -205,12 +231,18 @@ pub(crate) fn best_of_n(
         Some(states),
         rows,
         n,
-        |s, actions| match lean {
-            Some(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
-            None => critic.q_values(s.unwrap_or_default(), actions, 4096, device).unwrap_or_else(|e| {
-                failure = Some(e.to_string());
-                vec![0.0; actions.len() / a]
-            }),
+        |s, actions| {
+            let mut q = |critic: &Iql| {
+                critic.q_values(s.unwrap_or_default(), actions, 4096, device).unwrap_or_else(|e| {
+                    failure = Some(e.to_string());
+                    vec![0.0; actions.len() / a]
+                })
+            };
+            match pick {
+                BestOfPick::Q(critic) => q(critic),
+                BestOfPick::Coordinate(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
+                BestOfPick::QWithoutLean(critic, lean) => lean.remove(&q(critic), actions),
+            }
         },
         rng,
         device,
@@ -244,7 +276,7 @@ mod tests {
         let candidates: Vec<f32> = solver.sample(&model, Some(states()), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap().into_data().iter::<f32>().collect();
         for (dimension, sign) in [(1, 1.0), (1, -1.0), (0, 1.0)] {
             let lean = BestOfLean { dimension, sign };
-            let picked = best_of_n(&model, &solver, (&critic, Some(lean)), states(), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap();
+            let picked = best_of_n(&model, &solver, &BestOfPick::Coordinate(lean), states(), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap();
             for (state, pick) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)) {
                 let extreme = state.chunks_exact(a).map(|x| sign as f32 * x[dimension]).fold(f32::NEG_INFINITY, f32::max);
                 assert_eq!(sign as f32 * pick[dimension], extreme, "dimension {dimension}, sign {sign}");

@@ -83,6 +83,8 @@ impl Keys {
                     // The lean replaces the critic's pick in best-of-n and the EDA methods (not
                     // Diffusion-QL's own pick): their own key, only when set.
                     _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
+                    // Without the lean, the pick also reads the alignment set the lean is fitted on.
+                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_remove_lean => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, "remove-lean", &set)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };

@@ -127,6 +127,7 @@ impl LocomotionStages<'_> {
         let task = c.dataset.task;
         let s = task.observation_dim();
         let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| e.to_string())?;
+        let pick = self.best_of_pick(c, keys)?;
         let states = |obs: &[f32], rows: usize| burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(obs.to_vec(), [rows, s]), device);
         let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, Method::BestOfN));
         let (mut visited, mut step) = (Vec::new(), 0);
@@ -135,7 +136,7 @@ impl LocomotionStages<'_> {
                 visited.extend_from_slice(obs);
             }
             step += 1;
-            best_of_n(model, solver, (&critic, c.best_of_lean), states(obs, rows), rows, c.best_of, &mut rng, device)
+            best_of_n(model, solver, &pick, states(obs, rows), rows, c.best_of, &mut rng, device)
         });
         eda_envs::evaluate(task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
         let n = visited.len() / s;
