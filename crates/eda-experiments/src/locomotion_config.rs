@@ -326,10 +326,11 @@ pub struct LocomotionConfig {
     /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_of_lean: Option<BestOfLean>,
-    /// Diagnostic: best-of-N picks by `Q - w . a`, where `w . a` is the critic's lean shared by
-    /// every state, fitted on the alignment set (`critic_lean.rs`; default: off).
+    /// The critic's Q, where best-of-N and the EDA methods use it (the pick among candidates,
+    /// the alignment's labels), minus `w . a`: its lean shared by every state, fitted offline
+    /// on the alignment set (`critic_lean.rs`; default: off).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub best_of_remove_lean: bool,
+    pub remove_critic_lean: bool,
     /// IDQL's candidates and selection.
     pub idql: IdqlConfig,
     /// QGPO's energy model (its net is the BDM's shape) and guidance scale.
@@ -375,7 +376,7 @@ impl Default for LocomotionConfig {
             episodes: 10,
             best_of: 4,
             best_of_lean: None,
-            best_of_remove_lean: false,
+            remove_critic_lean: false,
             idql: IdqlConfig::default(),
             qgpo: QgpoConfig::default(),
             // The behavior models' 5000 steps x 256.
@@ -422,13 +423,11 @@ impl LocomotionConfig {
                 return fail("best_of_lean", "picks among best_of candidates: set best_of to at least 2".into());
             }
         }
-        if self.best_of_remove_lean {
-            if self.best_of_lean.is_some() {
-                return fail("best_of_remove_lean", "picks by Q without its lean; best_of_lean picks without Q: set one of them".into());
-            }
-            if self.best_of < 2 {
-                return fail("best_of_remove_lean", "picks among best_of candidates: set best_of to at least 2".into());
-            }
+        if self.remove_critic_lean && self.best_of_lean.is_some() {
+            return fail("remove_critic_lean", "picks by Q without its lean; best_of_lean picks without Q: set one of them".into());
+        }
+        if self.remove_critic_lean && self.shuffled_labels {
+            return fail("remove_critic_lean", "shuffled_labels carry no information from the critic, so there is no lean to remove: set one of them".into());
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return fail("hidden", "needs at least one layer, each at least 1 wide".into());

@@ -163,7 +163,7 @@ impl LocomotionStages<'_> {
         if let Some(lean) = c.best_of_lean {
             return Ok(BestOfPick::Coordinate(lean));
         }
-        if !c.best_of_remove_lean {
+        if !c.remove_critic_lean {
             return Ok(BestOfPick::Q(critic));
         }
         let set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;

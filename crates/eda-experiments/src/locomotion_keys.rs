@@ -66,6 +66,7 @@ impl Keys {
                 _ if c.finetune == Finetune::BehaviorCloning => stage_key(stage, &(&behavior, behavior_cloning_config(c), c.seed)),
                 // Critic labels keep the key they had before shuffling existed.
                 eda if c.shuffled_labels => stage_key(stage, &(&set, &aligned_config(c, eda), "shuffled-labels")),
+                eda if c.remove_critic_lean => stage_key(stage, &(&set, &aligned_config(c, eda), "remove-lean")),
                 eda => stage_key(stage, &(&set, &aligned_config(c, eda))),
             };
             models.insert(method, key);
@@ -83,8 +84,9 @@ impl Keys {
                     // The lean replaces the critic's pick in best-of-n and the EDA methods (not
                     // Diffusion-QL's own pick): their own key, only when set.
                     _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
-                    // Without the lean, the pick also reads the alignment set the lean is fitted on.
-                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_remove_lean => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, "remove-lean", &set)),
+                    // Without the lean, a pick among several candidates also reads the
+                    // alignment set the lean is fitted on.
+                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.remove_critic_lean && best_of > 1 => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, "remove-lean", &set)),
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };

@@ -117,7 +117,7 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
     format!(
         "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
          Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps,{} \
-         alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by Q for best-of-n{} and EDA, \
+         alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by {} for best-of-n{} and EDA, \
          sampler order {} with {} steps clipped to the action box.\n\n",
         c.episodes,
         c.dataset_size,
@@ -133,6 +133,11 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
         c.align.alpha,
         c.alignment_fraction,
         c.best_of,
+        match c.best_of_lean {
+            Some(lean) => format!("the {} action coordinate {} (no critic)", if lean.sign > 0.0 { "largest" } else { "smallest" }, lean.dimension),
+            None if c.remove_critic_lean => "Q minus its lean shared by every state".to_string(),
+            None => "Q".to_string(),
+        },
         if has_diffusion_ql { ", Diffusion-QL" } else { "" },
         c.sampler.order,
         c.sampler.steps,

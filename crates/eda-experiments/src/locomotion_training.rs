@@ -18,6 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
+use crate::critic_lean::shared_lean;
 use crate::locomotion_config::{Finetune, LocomotionConfig, Method};
 use crate::locomotion_keys::{aligned_config, behavior_cloning_config, stage_seed};
 use crate::locomotion_plan::{Job, Stage};
@@ -204,7 +205,8 @@ impl LocomotionStages<'_> {
     }
 
     /// Level 4: the behavior BDM aligned by one EDA method on the alignment set (labels
-    /// shuffled among each state's candidates under `shuffled_labels`), or trained on with its
+    /// shuffled among each state's candidates under `shuffled_labels`, without the critic's
+    /// shared lean under `remove_critic_lean`), or trained on with its
     /// own denoising loss under `finetune: behavior-cloning`.
     pub(crate) fn aligned_stage(&self, method: Method, Job { key, run, keys, .. }: &Job<'_>) -> Result<(), ExperimentError> {
         let c = &run.config;
@@ -225,6 +227,11 @@ impl LocomotionStages<'_> {
                 if c.shuffled_labels {
                     let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "shuffled_labels"));
                     set.values.chunks_mut(set.k).for_each(|labels| labels.shuffle(&mut rng));
+                }
+                if c.remove_critic_lean {
+                    let lean = shared_lean(&set)?;
+                    self.log.line(format!("[{}] {method}: labels from Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
+                    set.values = lean.remove(&set.values, &set.actions);
                 }
                 align(behavior, &set, &config, stage_seed(c.seed, &format!("align-{method}")), device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string())
             }),

@@ -7,4 +7,4 @@ name: locomotion-cpu-diagnostic-remove-lean-table
 datasets: [hopper-medium-replay]
 locomotion:
   methods: [best-of-n]
-  best_of_remove_lean: true
+  remove_critic_lean: true

@@ -12,6 +12,6 @@ include: ../recipe/bdm-steps-rows.yaml
 name: locomotion-cpu-diagnostic-remove-lean
 locomotion:
   methods: [best-of-n]
-  best_of_remove_lean: true
+  remove_critic_lean: true
 sweep:
   best_of: [4]
