@@ -265,7 +265,7 @@ mod tests {
     /// smallest (sign -1) value of the leaned coordinate: the candidates are redrawn from the
     /// same seed, which gives the same samples.
     #[test]
-    fn the_lean_picks_the_extreme_candidate_along_its_coordinate() {
+    fn the_picks_follow_the_lean_and_its_removal() {
         let device = Device::flex();
         let (s, a, n, rows) = (3, 2, 4, 5);
         let net = NetConfig { state_dim: s, action_dim: a, action_width: 8, state_width: 8, hidden: 48, blocks: 1, ..NetConfig::toy() };
@@ -283,5 +283,12 @@ mod tests {
                 assert!(state.chunks_exact(a).any(|x| x == pick), "the pick is one of the state's candidates");
             }
         }
+        // Without its lean the critic picks by Q - w . a: a zero slope leaves Q's own pick, and
+        // a slope of -1e6 along a coordinate outweighs Q, so the pick is that coordinate's
+        // largest candidate (the sign of w as fitted: Q rises along +w).
+        let by = |pick: &BestOfPick| best_of_n(&model, &solver, pick, states(), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap();
+        let no_lean = |slope: Vec<f64>| BestOfPick::QWithoutLean(critic.clone(), SharedLean { slope, explained: 0.0 });
+        assert_eq!(by(&no_lean(vec![0.0, 0.0])), by(&BestOfPick::Q(critic.clone())));
+        assert_eq!(by(&no_lean(vec![0.0, -1e6])), by(&BestOfPick::Coordinate(BestOfLean { dimension: 1, sign: 1.0 })));
     }
 }
