@@ -166,8 +166,20 @@ impl LocomotionStages<'_> {
         if !c.remove_critic_lean {
             return Ok(BestOfPick::Q(critic));
         }
-        let set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
-        Ok(BestOfPick::QWithoutLean(critic, shared_lean(&set)?))
+        let (_, lean) = self.critic_set(c, keys)?;
+        Ok(BestOfPick::QWithoutLean(critic, lean.expect("fitted under remove_critic_lean")))
+    }
+
+    /// The alignment set with the critic's Q as best-of-N and the EDA methods use it: without
+    /// its shared lean under `remove_critic_lean`, which is then returned beside it.
+    pub(crate) fn critic_set(&self, c: &LocomotionConfig, keys: &Keys) -> Result<(AlignmentSet, Option<SharedLean>), String> {
+        let mut set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+        if !c.remove_critic_lean {
+            return Ok((set, None));
+        }
+        let lean = shared_lean(&set)?;
+        set.values = lean.remove(&set.values, &set.actions);
+        Ok((set, Some(lean)))
     }
 
     /// The BDM that best-of-n or an EDA method acts with: its trained model, moved as the

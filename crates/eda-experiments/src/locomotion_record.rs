@@ -14,7 +14,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, write_json};
 use crate::critic_ranking::{critic_ranking, CriticRanking};
-use crate::critic_lean::shared_lean;
 use crate::locomotion_evaluation::{best_of_n, episode_seeds, eval_seed, FallibleActor};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
 use crate::locomotion_keys::{aligned_config, stage_seed, Keys};
@@ -202,12 +201,8 @@ impl LocomotionStages<'_> {
                     behavior = Some(self.load("behavior", &keys.behavior, &self.device).map_err(|e| fail(e.to_string()))?);
                 }
                 if set.is_none() {
-                    let mut read = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| fail(e.to_string()))?;
                     // The Q that the pick and the labels used, so the ranking and the tilt are theirs.
-                    if c.remove_critic_lean {
-                        read.values = shared_lean(&read).map_err(fail)?.remove(&read.values, &read.actions);
-                    }
-                    set = Some(read);
+                    set = Some(self.critic_set(c, keys).map_err(fail)?.0);
                 }
                 let (behavior, set) = (behavior.as_ref().expect("loaded above"), set.as_ref().expect("read above"));
                 let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;

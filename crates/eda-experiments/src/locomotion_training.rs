@@ -18,7 +18,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
-use crate::critic_lean::shared_lean;
 use crate::locomotion_config::{Finetune, LocomotionConfig, Method};
 use crate::locomotion_keys::{aligned_config, behavior_cloning_config, stage_seed};
 use crate::locomotion_plan::{Job, Stage};
@@ -223,15 +222,13 @@ impl LocomotionStages<'_> {
                     let seed = stage_seed(c.seed, "behavior_cloning");
                     return pretrain(behavior, behavior_data(&set), &behavior_cloning_config(c), seed, device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string());
                 }
-                let mut set = AlignmentSet::read_parquet(&self.cache.path("alignment_set", &keys.set, "parquet")).map_err(|e| e.to_string())?;
+                let (mut set, lean) = self.critic_set(c, keys)?;
+                if let Some(lean) = lean {
+                    self.log.line(format!("[{}] {method}: labels from Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
+                }
                 if c.shuffled_labels {
                     let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "shuffled_labels"));
                     set.values.chunks_mut(set.k).for_each(|labels| labels.shuffle(&mut rng));
-                }
-                if c.remove_critic_lean {
-                    let lean = shared_lean(&set)?;
-                    self.log.line(format!("[{}] {method}: labels from Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
-                    set.values = lean.remove(&set.values, &set.actions);
                 }
                 align(behavior, &set, &config, stage_seed(c.seed, &format!("align-{method}")), device, Some(checkpoint), on_step).map(AnyModel::Bdm).map_err(|e| e.to_string())
             }),
