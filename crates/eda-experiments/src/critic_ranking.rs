@@ -7,7 +7,9 @@
 //! compared with it: Spearman's correlation, and what picking by Q, by the best return or by
 //! the alignment's tilt `softmax(alpha Q / beta)` gains over the candidates' mean return.
 //! Across states, it also asks whether Q's pick leans the same way in every state (a bias that
-//! best-of-n repeats at every step of an episode), whatever the returns say.
+//! best-of-n repeats at every step of an episode), whatever the returns say. For an EDA
+//! method the candidates and the continuation are its aligned model's, so the same numbers say
+//! whether a best-of-N pick still helps once the policy has been tilted toward Q.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_align::AlignmentSet;
@@ -28,9 +30,9 @@ pub struct CriticRankingConfig {
     /// Environment steps per rollout, the candidate's included (discounted by the critic's
     /// discount; 0.99^100 = 0.37 of the weight lies beyond 100 steps).
     pub horizon: usize,
-    /// Measure on the states best-of-n's own episodes visit (its evaluation's seeds, one state
-    /// every `horizon` steps per live episode) with K fresh BDM candidates each, labelled by
-    /// the critic, instead of on the alignment set's dataset states.
+    /// Measure on the states each method's own episodes visit (its evaluation's seeds, one
+    /// state every `horizon` steps per live episode) with K fresh candidates of the BDM it acts
+    /// with each, labelled by the critic, instead of on the alignment set's dataset states.
     pub visited: bool,
 }
 

@@ -347,8 +347,10 @@ pub struct LocomotionConfig {
     pub shuffled_labels: bool,
     /// Diagnostic: what the EDA methods' fine-tuning is (default: their alignment).
     pub finetune: Finetune,
-    /// Diagnostic: best-of-n's record measures the critic's ranking of the alignment set's
-    /// candidates against simulator rollouts (off by default; no stage key depends on it).
+    /// Diagnostic: the records of best-of-n and the EDA methods measure the critic's ranking
+    /// of their candidates (best-of-n's: the alignment set's; an EDA method's: fresh samples of
+    /// its aligned model on the same states) against simulator rollouts (off by default; no
+    /// stage key depends on it).
     pub critic_ranking: CriticRankingConfig,
     /// Training seed.
     pub seed: u64,

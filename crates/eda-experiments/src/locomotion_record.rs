@@ -47,7 +47,7 @@ pub struct MethodResult {
     /// what the final clip changes; filled into the record.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outside_box: Option<f64>,
-    /// Best-of-n under `critic_ranking`: the critic's ranking of the alignment set's
+    /// Best-of-n and EDA methods under `critic_ranking`: the critic's ranking of the method's
     /// candidates against simulator rollouts; filled into the record.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub critic_ranking: Option<CriticRanking>,
@@ -101,35 +101,39 @@ impl LocomotionStages<'_> {
         Ok(outside as f64 / n as f64)
     }
 
-    /// [`critic_ranking`] of `model`'s candidates (the alignment set's, or fresh ones on the
-    /// states best-of-n visits), the tilt of EDA value's (matched) alpha / beta, the critic's
-    /// discount.
-    fn critic_ranking(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, set: &AlignmentSet) -> Result<CriticRanking, String> {
+    /// [`critic_ranking`] of the candidates `method` picks among, continued by `model`, the
+    /// BDM it acts with: best-of-n's are the alignment set's, an EDA method's are K fresh
+    /// samples of its aligned model on the same states; under `critic_ranking.visited` either
+    /// draws fresh ones on the states its own episodes visit. The tilt of EDA value's (matched)
+    /// alpha / beta, the critic's discount.
+    fn critic_ranking(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, set: &AlignmentSet) -> Result<CriticRanking, String> {
         let solver = self.sampler(c)?;
         let align = aligned_config(c, Method::EdaValue).matched_to(set).map_err(|e| e.to_string())?;
-        let visited;
+        let (count, horizon) = (c.critic_ranking.states, c.critic_ranking.horizon);
+        let fresh;
         let measured = if c.critic_ranking.visited {
-            visited = self.visited_candidates(model, c, keys, &solver)?;
-            &visited
-        } else {
+            fresh = self.visited_candidates(method, model, c, keys, &solver)?;
+            &fresh
+        } else if method == Method::BestOfN {
             set
+        } else {
+            let states = eda_data::gather_rows(&set.states, set.state_dim, &set.spread_states(count));
+            fresh = self.fresh_candidates(model, c, keys, &solver, &states)?;
+            &fresh
         };
         let seed = stage_seed(c.seed, "critic_ranking");
-        let (count, horizon) = (c.critic_ranking.states, c.critic_ranking.horizon);
         critic_ranking(c.dataset.task, measured, count, model, &solver, horizon, (c.critic.discount, align.alpha / align.beta), seed, &self.device)
     }
 
-    /// The states best-of-n's episodes visit (its evaluation's episodes; every live episode's
-    /// state at steps 0, horizon, 2 horizon, ...), at most `critic_ranking.states` spread over
-    /// them, as an alignment set: K fresh samples of `model` each, labelled by the critic.
-    fn visited_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<AlignmentSet, String> {
+    /// The states `method`'s episodes visit (its evaluation's episodes, acting with `model`;
+    /// every live episode's state at steps 0, horizon, 2 horizon, ...), at most
+    /// `critic_ranking.states` spread over them, with [`Self::fresh_candidates`].
+    fn visited_candidates(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<AlignmentSet, String> {
         let device = &self.device;
-        let task = c.dataset.task;
-        let s = task.observation_dim();
-        let critic: Iql = self.load("critic", &keys.critic, device).map_err(|e| e.to_string())?;
+        let s = c.dataset.task.observation_dim();
         let pick = self.best_of_pick(c, keys)?;
         let states = |obs: &[f32], rows: usize| burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(obs.to_vec(), [rows, s]), device);
-        let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, Method::BestOfN));
+        let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, method));
         let (mut visited, mut step) = (Vec::new(), 0);
         let mut policy = FallibleActor(|obs: &[f32], rows: usize| {
             if step % c.critic_ranking.horizon == 0 {
@@ -138,12 +142,23 @@ impl LocomotionStages<'_> {
             step += 1;
             best_of_n(model, solver, &pick, states(obs, rows), rows, c.best_of, &mut rng, device)
         });
-        eda_envs::evaluate(task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
+        eda_envs::evaluate(c.dataset.task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
         let n = visited.len() / s;
         let m = c.critic_ranking.states.min(n);
-        let chosen = eda_data::gather_rows(&visited, s, &(0..m).map(|i| i * n / m).collect::<Vec<_>>());
+        self.fresh_candidates(model, c, keys, solver, &eda_data::gather_rows(&visited, s, &(0..m).map(|i| i * n / m).collect::<Vec<_>>()))
+    }
+
+    /// `states` (rows of |S|) as an alignment set: K fresh samples of `model` each, labelled
+    /// with the Q that best-of-n picks by (without its shared lean under `remove_critic_lean`).
+    fn fresh_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver, states: &[f32]) -> Result<AlignmentSet, String> {
+        let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
+        let m = states.len() / c.dataset.task.observation_dim();
         let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "critic_ranking_candidates"));
-        AlignmentSet::from_critic(model, solver, &chosen, c.k, m, &critic, &mut rng, device).map_err(|e| e.to_string())
+        let mut fresh = AlignmentSet::from_critic(model, solver, states, c.k, m, &critic, &mut rng, &self.device).map_err(|e| e.to_string())?;
+        if let (_, Some(lean)) = self.critic_set(c, keys)? {
+            fresh.values = lean.remove(&fresh.values, &fresh.actions);
+        }
+        Ok(fresh)
     }
 
     /// Every run's record, written to `out/runs/<id>/result.json`.
@@ -211,8 +226,8 @@ impl LocomotionStages<'_> {
                     result.parameter_move = Some(parameter_move(behavior, &acted).map_err(|e| fail(e.to_string()))?);
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
-                if method == Method::BestOfN && c.critic_ranking.states > 0 {
-                    result.critic_ranking = Some(self.critic_ranking(&acted, c, keys, set).map_err(fail)?);
+                if c.critic_ranking.states > 0 {
+                    result.critic_ranking = Some(self.critic_ranking(method, &acted, c, keys, set).map_err(fail)?);
                 }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;

@@ -338,18 +338,20 @@ fn relative_panels(panels: Vec<Panel>) -> Vec<Panel> {
         .collect()
 }
 
-/// `critic_ranking.csv`: per run with best-of-n's ranking diagnostic, the critic's ranking of
-/// the alignment set's candidates against simulator rollouts (`eda_experiments::critic_ranking`).
+/// `critic_ranking.csv`: per run and method with the ranking diagnostic (best-of-n and the EDA
+/// methods), the critic's ranking of that method's candidates against simulator rollouts
+/// (`eda_experiments::critic_ranking`).
 fn write_critic_ranking_csv(records: &[LocomotionRecord], path: &Path) -> Result<(), ExperimentError> {
-    let mut csv = String::from("run,dataset,seed,setting,states,horizon,mean_return,spearman,positive_share,top_q_gain,best_gain,tilt_gain,shift_t,shift,shift_dimension,shift_t_by_dimension\n");
+    let mut csv = String::from("run,dataset,seed,setting,method,states,horizon,mean_return,spearman,positive_share,top_q_gain,best_gain,tilt_gain,shift_t,shift,shift_dimension,shift_t_by_dimension\n");
     for r in records {
-        for ranking in r.methods.iter().filter_map(|m| m.critic_ranking.as_ref()) {
+        for (method, ranking) in r.methods.iter().filter_map(|m| Some((m.method, m.critic_ranking.as_ref()?))) {
             csv += &format!(
-                "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.3},{:.3},{:.3},{:.2},{:.3},{},{}\n",
+                "{},{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.3},{:.3},{:.3},{:.2},{:.3},{},{}\n",
                 r.id,
                 r.config.dataset,
                 r.config.seed,
                 setting(r, None),
+                method,
                 ranking.states,
                 ranking.horizon,
                 ranking.mean_return,

@@ -152,25 +152,30 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
         assert!((moves[0].rms - moves[1].rms).abs() < 1e-6 * moves[0].rms && (moves[0].max_abs - moves[1].max_abs).abs() < 1e-6 * moves[0].max_abs, "{moves:?}");
     }
 
-    // The critic-ranking diagnostic, on dataset and on visited states: record-only (no new
-    // artifact), and its numbers keep their bounds (a correlation, gains of a mean, a max and
-    // a softmax-weighted mean over the same returns).
+    // The critic-ranking diagnostic, on dataset and on visited states, for best-of-n and for
+    // EDA value's own candidates: record-only (no new artifact), one row per run and method,
+    // and its numbers keep their bounds (a correlation, gains of a mean, a max and a
+    // softmax-weighted mean over the same returns).
     let ranking = CONFIG
-        .replace("episodes: 2", "episodes: 2\n  methods: [best-of-n]\n  critic_ranking: {states: 3, horizon: 5}")
+        .replace("episodes: 2", "episodes: 2\n  methods: [best-of-n, eda-value]\n  critic_ranking: {states: 3, horizon: 5}")
         .replace("k: [2, 4]", "k: [2]\n  critic_ranking.visited: [false, true]");
     std::fs::write(&config, ranking).unwrap();
     check(&run(&out));
     assert_eq!(cache_files(&out), after, "the ranking diagnostic computed artifacts");
     let csv = std::fs::read_to_string(out.join("report").join("critic_ranking.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 2, "{csv}");
+    let methods: Vec<&str> = rows.iter().map(|row| row[4]).collect();
+    assert_eq!(methods, ["best-of-n", "eda-value", "best-of-n", "eda-value"], "{csv}");
     for row in &rows {
         let value = |i: usize| row[i].parse::<f64>().unwrap();
-        let (spearman, top, best, tilt) = (value(7), value(9), value(10), value(11));
-        assert!(value(4) >= 1.0 && value(4) <= 3.0 && value(5) == 5.0, "{csv}");
-        assert!(spearman.abs() <= 1.0 + 1e-9 && (0.0..=1.0).contains(&value(8)), "{csv}");
+        let (spearman, top, best, tilt) = (value(8), value(10), value(11), value(12));
+        assert!(value(5) >= 1.0 && value(5) <= 3.0 && value(6) == 5.0, "{csv}");
+        assert!(spearman.abs() <= 1.0 + 1e-9 && (0.0..=1.0).contains(&value(9)), "{csv}");
         assert!(best >= -1e-3 && top <= best + 1e-3 && tilt <= best + 1e-3, "{csv}");
     }
+    // On dataset states EDA's candidates are its aligned model's, not the set's: another mean
+    // return over the same states.
+    assert_ne!(rows[0][7], rows[1][7], "{csv}");
 
     // Best-of-n alone, from an empty cache: its record reads the alignment set, so the plan
     // computes the set for it too.
