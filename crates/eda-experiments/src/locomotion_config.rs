@@ -323,7 +323,8 @@ pub struct LocomotionConfig {
     pub episodes: usize,
     /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
     pub best_of: usize,
-    /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off).
+    /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off). With
+    /// `remove_critic_lean` the EDA methods' labels stay lean-free; only the pick changes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_of_lean: Option<BestOfLean>,
     /// The critic's Q, where best-of-N and the EDA methods use it (the pick among candidates,
@@ -424,9 +425,6 @@ impl LocomotionConfig {
             if self.best_of < 2 {
                 return fail("best_of_lean", "picks among best_of candidates: set best_of to at least 2".into());
             }
-        }
-        if self.remove_critic_lean && self.best_of_lean.is_some() {
-            return fail("remove_critic_lean", "picks by Q without its lean; best_of_lean picks without Q: set one of them".into());
         }
         if self.remove_critic_lean && self.shuffled_labels {
             return fail("remove_critic_lean", "shuffled_labels carry no information from the critic, so there is no lean to remove: set one of them".into());
