@@ -13,6 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, read_seconds, write_json};
+use crate::critic_lean::SharedLean;
 use crate::critic_ranking::{critic_ranking, CriticRanking};
 use crate::locomotion_evaluation::{best_of_n, episode_seeds, eval_seed, FallibleActor};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
@@ -104,21 +105,22 @@ impl LocomotionStages<'_> {
     /// [`critic_ranking`] of the candidates `method` picks among, continued by `model`, the
     /// BDM it acts with: best-of-n's are the alignment set's, an EDA method's are K fresh
     /// samples of its aligned model on the same states; under `critic_ranking.visited` either
-    /// draws fresh ones on the states its own episodes visit. The tilt of EDA value's (matched)
-    /// alpha / beta, the critic's discount.
-    fn critic_ranking(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, set: &AlignmentSet) -> Result<CriticRanking, String> {
+    /// draws fresh ones on the states its own episodes visit. `set` and `lean` are
+    /// [`LocomotionStages::critic_set`]'s. The tilt of EDA value's (matched) alpha / beta, the
+    /// critic's discount.
+    fn critic_ranking(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, (set, lean): (&AlignmentSet, Option<&SharedLean>)) -> Result<CriticRanking, String> {
         let solver = self.sampler(c)?;
         let align = aligned_config(c, Method::EdaValue).matched_to(set).map_err(|e| e.to_string())?;
         let (count, horizon) = (c.critic_ranking.states, c.critic_ranking.horizon);
         let fresh;
         let measured = if c.critic_ranking.visited {
-            fresh = self.visited_candidates(method, model, c, keys, &solver)?;
+            fresh = self.visited_candidates(method, model, c, keys, &solver, lean)?;
             &fresh
         } else if method == Method::BestOfN {
             set
         } else {
             let states = eda_data::gather_rows(&set.states, set.state_dim, &set.spread_states(count));
-            fresh = self.fresh_candidates(model, c, keys, &solver, &states)?;
+            fresh = self.fresh_candidates(model, c, keys, &solver, &states, lean)?;
             &fresh
         };
         let seed = stage_seed(c.seed, "critic_ranking");
@@ -128,7 +130,7 @@ impl LocomotionStages<'_> {
     /// The states `method`'s episodes visit (its evaluation's episodes, acting with `model`;
     /// every live episode's state at steps 0, horizon, 2 horizon, ...), at most
     /// `critic_ranking.states` spread over them, with [`Self::fresh_candidates`].
-    fn visited_candidates(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver) -> Result<AlignmentSet, String> {
+    fn visited_candidates(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver, lean: Option<&SharedLean>) -> Result<AlignmentSet, String> {
         let device = &self.device;
         let s = c.dataset.task.observation_dim();
         let pick = self.best_of_pick(c, keys)?;
@@ -145,17 +147,18 @@ impl LocomotionStages<'_> {
         eda_envs::evaluate(c.dataset.task, &mut policy, &episode_seeds(c), |_, _| {}).map_err(|e| e.to_string())?;
         let n = visited.len() / s;
         let m = c.critic_ranking.states.min(n);
-        self.fresh_candidates(model, c, keys, solver, &eda_data::gather_rows(&visited, s, &(0..m).map(|i| i * n / m).collect::<Vec<_>>()))
+        self.fresh_candidates(model, c, keys, solver, &eda_data::gather_rows(&visited, s, &(0..m).map(|i| i * n / m).collect::<Vec<_>>()), lean)
     }
 
     /// `states` (rows of |S|) as an alignment set: K fresh samples of `model` each, labelled
-    /// with the Q that best-of-n picks by (without its shared lean under `remove_critic_lean`).
-    fn fresh_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver, states: &[f32]) -> Result<AlignmentSet, String> {
+    /// with the Q that best-of-n picks by (minus `lean`, the shared lean under
+    /// `remove_critic_lean`).
+    fn fresh_candidates(&self, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver, states: &[f32], lean: Option<&SharedLean>) -> Result<AlignmentSet, String> {
         let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
         let m = states.len() / c.dataset.task.observation_dim();
         let mut rng = ChaCha8Rng::seed_from_u64(stage_seed(c.seed, "critic_ranking_candidates"));
         let mut fresh = AlignmentSet::from_critic(model, solver, states, c.k, m, &critic, &mut rng, &self.device).map_err(|e| e.to_string())?;
-        if let (_, Some(lean)) = self.critic_set(c, keys)? {
+        if let Some(lean) = lean {
             fresh.values = lean.remove(&fresh.values, &fresh.actions);
         }
         Ok(fresh)
@@ -204,7 +207,7 @@ impl LocomotionStages<'_> {
         let mut methods = Vec::new();
         // The behavior BDM and the alignment set, loaded once per run for the moves.
         let mut behavior: Option<Bdm> = None;
-        let mut set: Option<AlignmentSet> = None;
+        let mut set: Option<(AlignmentSet, Option<SharedLean>)> = None;
         for &method in &c.methods {
             let mut result: MethodResult = read_json(&self.cache.path("eval", &keys.evals[&method], "json"))?;
             // Best-of-n acts with the shared behavior model: no training of its own.
@@ -217,9 +220,9 @@ impl LocomotionStages<'_> {
                 }
                 if set.is_none() {
                     // The Q that the pick and the labels used, so the ranking and the tilt are theirs.
-                    set = Some(self.critic_set(c, keys).map_err(fail)?.0);
+                    set = Some(self.critic_set(c, keys).map_err(fail)?);
                 }
-                let (behavior, set) = (behavior.as_ref().expect("loaded above"), set.as_ref().expect("read above"));
+                let (behavior, (set, lean)) = (behavior.as_ref().expect("loaded above"), set.as_ref().expect("read above"));
                 let acted = self.acted_bdm(method, c, keys, Some(behavior)).map_err(fail)?;
                 // Best-of-n acts with the behavior BDM itself unless a perturbation moved it.
                 if method != Method::BestOfN || c.perturbation != Perturbation::None {
@@ -227,7 +230,7 @@ impl LocomotionStages<'_> {
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if c.critic_ranking.states > 0 {
-                    result.critic_ranking = Some(self.critic_ranking(method, &acted, c, keys, set).map_err(fail)?);
+                    result.critic_ranking = Some(self.critic_ranking(method, &acted, c, keys, (set, lean.as_ref())).map_err(fail)?);
                 }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
