@@ -45,6 +45,11 @@ pub struct ToyConfig {
     pub reference_size: usize,
     /// Base seed of every stage.
     pub seed: u64,
+    /// Diagnostic: pretrain the behavior model on exact samples of this run's alignment target
+    /// `mu exp(alpha e / beta)` instead of the data (`dataset_size` of them, by rejection from
+    /// the generator). Its TV to the target is then what a BDM of this budget reaches when it is
+    /// fitted to the target directly: the floor for an alignment that starts from the data.
+    pub pretrain_on_target: bool,
 }
 
 /// The quickstart's toy BDM: far narrower than the reference toy net (256 wide, 3 blocks x 4),
@@ -85,6 +90,7 @@ impl Default for ToyConfig {
             eval_samples: EVALUATION_SIZE,
             reference_size: REFERENCE_SIZE,
             seed: 0,
+            pretrain_on_target: false,
         }
     }
 }
@@ -109,6 +115,9 @@ impl ToyConfig {
         }
         if (self.net.action_dim, self.net.state_dim) != (2, 0) {
             return fail("net", "a toy net has action_dim 2 and state_dim 0".into());
+        }
+        if self.pretrain_on_target && self.dataset.is_some() {
+            return fail("pretrain_on_target", "draws the target from the task's generator; it cannot be combined with `dataset`".into());
         }
         if self.align.matched_tilt != 0.0 {
             // TOY.md's target is mu exp(e / beta) for the configured beta; exact energies need no matching.
@@ -160,6 +169,7 @@ pub fn toy_dataset(config: &ToyConfig) -> Result<ToySamples, AlignError> {
             }
             ToySamples { points: set.actions().to_vec(), energies: set.rewards().to_vec() }
         }
+        None if config.pretrain_on_target => config.reweighting().sample(config.task, config.dataset_size, &mut ChaCha8Rng::seed_from_u64(stage_seed(config.seed, "dataset"))),
         None => config.task.sample(config.dataset_size, &mut ChaCha8Rng::seed_from_u64(stage_seed(config.seed, "dataset"))),
     };
     let rows = ((samples.len() as f64 * config.data_fraction).round() as usize).max(1);

@@ -68,6 +68,11 @@ fn impossible_alignment_settings_name_their_field() {
     assert_eq!(config.validate().unwrap_err().to_string(), "invalid alignment config: field `data_fraction`: must be in (0, 1], got 0");
     let config = ToyConfig { align: AlignConfig { beta: -1.0, ..ToyConfig::default().align }, ..ToyConfig::default() };
     assert_eq!(config.validate().unwrap_err().to_string(), "invalid alignment config: field `align.beta`: must be a positive number");
+    let config = ToyConfig { pretrain_on_target: true, dataset: Some("toy.parquet".into()), ..ToyConfig::default() };
+    assert_eq!(
+        config.validate().unwrap_err().to_string(),
+        "invalid alignment config: field `pretrain_on_target`: draws the target from the task's generator; it cannot be combined with `dataset`"
+    );
 }
 
 /// A budget a test can afford; far below the quickstart's.

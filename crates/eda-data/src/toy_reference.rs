@@ -46,6 +46,25 @@ impl Reweighting {
         let total: f64 = raw.iter().sum();
         raw.into_iter().map(|w| w / total).collect()
     }
+
+    /// `n` independent samples of the target `mu exp(alpha e / beta)` with their energies, by
+    /// rejection from `task`'s generator: a draw is kept with probability `exp(s e - max(s, 0))`,
+    /// `s = alpha / beta`, which is at most 1 because TOY.md's energies lie in [0, 1].
+    pub fn sample(&self, task: ToyTask, n: usize, rng: &mut impl Rng) -> ToySamples {
+        let scale = self.alpha / self.beta;
+        let mut kept = ToySamples::with_capacity(n);
+        while kept.len() < n {
+            // Whole generator draws, not single points: rings and moons space their points evenly.
+            let draw = task.sample(2 * (n - kept.len()).max(1024), rng);
+            for (i, &e) in draw.energies.iter().enumerate() {
+                if kept.len() < n && rng.random::<f64>() < (scale * e as f64 - scale.max(0.0)).exp() {
+                    kept.points.extend_from_slice(&draw.points[2 * i..2 * i + 2]);
+                    kept.energies.push(e);
+                }
+            }
+        }
+        kept
+    }
 }
 
 /// A task's reference draw, indexed for nearest-neighbour energies.

@@ -80,7 +80,7 @@ impl ToySamples {
         crate::Transitions::new(meta, columns, &format!("toy/{task} draw"))
     }
 
-    fn with_capacity(n: usize) -> Self {
+    pub(crate) fn with_capacity(n: usize) -> Self {
         Self { points: Vec::with_capacity(2 * n), energies: Vec::with_capacity(n) }
     }
 

@@ -93,6 +93,28 @@ fn target_draws_follow_the_target_histogram() {
 }
 
 #[test]
+fn exact_target_samples_have_the_closed_form_mean_energy_and_the_snis_histogram() {
+    // Eight Gaussians: mode k of 8 (equal mass) has energy k / 7, so the target's mean energy is
+    // sum_k (k/7) exp(s k/7) / sum_k exp(s k/7) for s = alpha / beta, of either sign.
+    let reference = ToyReference::new(ToyTask::EightGaussians, 400_000, 6).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for (alpha, beta) in [(1.0, 0.3), (-1.0, 0.3), (1.0, 1.0)] {
+        let r = Reweighting::new(alpha, beta).unwrap();
+        let s = alpha / beta;
+        let (num, den) = (0..8).map(|k| k as f64 / 7.0).fold((0.0, 0.0), |(n, d), e| (n + e * (s * e).exp(), d + (s * e).exp()));
+        let exact = num / den;
+        let draw = r.sample(ToyTask::EightGaussians, 200_000, &mut rng);
+        assert_eq!((draw.len(), draw.points.len()), (200_000, 400_000));
+        let drawn = draw.mean_energy();
+        let tv = GridHistogram::from_points(&draw.points).total_variation(&reference.histogram(Some(r)));
+        let floor = reference.histogram(Some(r)).expected_sampling_tv(200_000);
+        println!("8gaussians s = {s:.2}: drawn mean energy {drawn:.4}, exact {exact:.4}; TV to the SNIS target {tv:.4} (sampling {floor:.4})");
+        assert!((drawn - exact).abs() < 0.004);
+        assert!(tv < 2.0 * floor);
+    }
+}
+
+#[test]
 fn nearest_energy_returns_the_energy_of_the_closest_reference_sample() {
     let reference = ToyReference::new(ToyTask::Rings, 100_000, 6).unwrap();
     let samples = reference.samples();

@@ -46,6 +46,7 @@ impl RunKeys {
         let c = config;
         let data = match dataset_digest {
             Some(digest) => format!("file:{digest}"),
+            None if c.pretrain_on_target => format!("target:{}:{}:{}", c.dataset_size, c.align.alpha, c.align.beta),
             None => format!("generator:{}", c.dataset_size),
         };
         let behavior = stage_key("behavior", &(c.task, data, c.data_fraction, &c.net, &c.pretrain, c.seed));
