@@ -50,17 +50,23 @@ pub struct CriticRanking {
     /// Steps per rollout.
     pub horizon: usize,
     /// The candidates' mean discounted return (the behavior policy's value).
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_return: f64,
     /// Spearman's rank correlation between Q and the return among a state's K candidates.
+    #[serde(deserialize_with = "nan_if_null")]
     pub spearman: f64,
     /// Share of the states where that correlation is positive.
+    #[serde(deserialize_with = "nan_if_null")]
     pub positive_share: f64,
     /// Return of the candidate with the highest Q, minus the candidates' mean return.
+    #[serde(deserialize_with = "nan_if_null")]
     pub top_q_gain: f64,
     /// Return of the best candidate, minus the mean: what a perfect ranking would gain.
+    #[serde(deserialize_with = "nan_if_null")]
     pub best_gain: f64,
     /// Mean return under the tilt's labels `softmax(alpha Q / beta)`, minus the plain mean:
     /// how much better the alignment's target is than the behavior policy, by the simulator.
+    #[serde(deserialize_with = "nan_if_null")]
     pub tilt_gain: f64,
     /// How systematically the top-Q candidate sits off its state's candidates, in the action
     /// dimension where it does most: per state, the pick's offset from the candidates' mean in
@@ -68,18 +74,29 @@ pub struct CriticRanking {
     /// the largest |t|. Picks unrelated to the action's direction give about the largest of
     /// |A| standard normals (1-2.5); a critic that prefers one direction in every state gives
     /// far more. NaN with fewer than two states.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "nan_if_null")]
     pub shift_t: f64,
     /// The mean offset (in candidate standard deviations) in that dimension, with its sign.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "nan_if_null")]
     pub shift: f64,
     /// That action dimension (0-based).
     #[serde(default)]
     pub shift_dimension: usize,
     /// Student's t of the pick's offset in every action dimension, with its sign (NaN where a
     /// dimension's candidates never differ).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "nans_if_null")]
     pub shift_t_by_dimension: Vec<f64>,
+}
+
+/// JSON has no NaN (serde_json writes it as `null`): a correlation or a t over constant values
+/// reads back as NaN, so a cached or recorded ranking round-trips.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`nan_if_null`] for each value of a list.
+fn nans_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    Ok(Vec::<Option<f64>>::deserialize(d)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
 /// [`CriticRanking`]'s `shift_t`, `shift`, `shift_dimension` and `shift_t_by_dimension` of the
@@ -273,5 +290,19 @@ mod tests {
         let unrelated: Vec<f64> = (0..m * k).map(|_| normal()).collect();
         let (t, shift, _, _) = selection_shift(&unrelated, &actions, k, a);
         assert!(t < 3.5 && shift.abs() < 0.3, "t {t}, shift {shift}");
+    }
+
+    #[test]
+    fn a_ranking_with_nans_reads_back_from_json() {
+        let returns = [1.0, 2.0, 3.0, 4.0];
+        let mut ranking = summarise(&returns, &returns, &[0.0; 4], (4, 1), 1.0, 10);
+        // One state: no t over states, and a dimension whose candidates never differ.
+        assert!(ranking.shift_t.is_nan());
+        ranking.shift_t_by_dimension = vec![f64::NAN, 2.0];
+        let json = serde_json::to_string(&ranking).unwrap();
+        assert!(json.contains("null"), "{json}");
+        let back: CriticRanking = serde_json::from_str(&json).unwrap();
+        assert!(back.shift_t.is_nan() && back.shift.is_nan() && back.shift_t_by_dimension[0].is_nan());
+        assert_eq!((back.spearman, back.shift_t_by_dimension[1], back.states), (ranking.spearman, 2.0, ranking.states));
     }
 }

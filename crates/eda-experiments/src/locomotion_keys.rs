@@ -97,6 +97,16 @@ impl Keys {
     }
 }
 
+/// The key of `method`'s critic-ranking diagnostic (`critic_ranking`): the model it acts with,
+/// the set and critic its candidates and labels come from, the ranking's own fields and the
+/// tilt's. On visited states the episodes that visit them count too (its evaluation's key); on
+/// dataset states they do not, so a sweep over `best_of` measures the ranking once.
+pub(crate) fn ranking_key(c: &LocomotionConfig, keys: &Keys, method: Method) -> String {
+    let episodes = c.critic_ranking.visited.then(|| &keys.evals[&method]);
+    let tilt = (&c.align, c.critic.discount);
+    stage_key("critic_ranking", &(method, &keys.models[&method], &keys.set, &keys.critic, c.perturbation, c.remove_critic_lean, &c.critic_ranking, tilt, c.seed, episodes))
+}
+
 /// The alignment config of an EDA method (its loss set).
 pub(crate) fn aligned_config(c: &LocomotionConfig, method: Method) -> AlignConfig {
     AlignConfig { loss: method.alignment_loss().expect("an EDA method"), ..c.align.clone() }

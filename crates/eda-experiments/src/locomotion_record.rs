@@ -17,7 +17,7 @@ use crate::critic_lean::SharedLean;
 use crate::critic_ranking::{critic_ranking, CriticRanking};
 use crate::locomotion_evaluation::{best_of_n, episode_seeds, eval_seed, FallibleActor};
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun, Method, Perturbation};
-use crate::locomotion_keys::{aligned_config, stage_seed, Keys};
+use crate::locomotion_keys::{aligned_config, ranking_key, stage_seed, Keys};
 use crate::locomotion_runner::{critic_config, LocomotionStages};
 use crate::training_stage::stage_failed;
 use crate::ExperimentError;
@@ -230,7 +230,16 @@ impl LocomotionStages<'_> {
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if c.critic_ranking.states > 0 {
-                    result.critic_ranking = Some(self.critic_ranking(method, &acted, c, keys, (set, lean.as_ref())).map_err(fail)?);
+                    // Rollouts cost tens of seconds: measured once per key, read back after.
+                    let path = self.cache.path("critic_ranking", &ranking_key(c, keys, method), "json");
+                    let ranking = if path.exists() {
+                        read_json(&path)?
+                    } else {
+                        let ranking = self.critic_ranking(method, &acted, c, keys, (set, lean.as_ref())).map_err(fail)?;
+                        write_json(&path, &ranking)?;
+                        ranking
+                    };
+                    result.critic_ranking = Some(ranking);
                 }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;

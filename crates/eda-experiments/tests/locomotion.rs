@@ -153,19 +153,23 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
     }
 
     // The critic-ranking diagnostic, on dataset and on visited states, for best-of-n and for
-    // EDA value's own candidates: record-only (no new artifact), one row per run and method,
-    // and its numbers keep their bounds (a correlation, gains of a mean, a max and a
-    // softmax-weighted mean over the same returns).
+    // EDA value's own candidates: one row per run and method, and its numbers keep their
+    // bounds (a correlation, gains of a mean, a max and a softmax-weighted mean over the same
+    // returns). Its rollouts are cached: on dataset states N of best-of-N plays no part, so a
+    // best_of sweep measures them once per method; on visited states the episodes differ.
     let ranking = CONFIG
         .replace("episodes: 2", "episodes: 2\n  methods: [best-of-n, eda-value]\n  critic_ranking: {states: 3, horizon: 5}")
-        .replace("k: [2, 4]", "k: [2]\n  critic_ranking.visited: [false, true]");
+        .replace("k: [2, 4]", "k: [2]\n  critic_ranking.visited: [false, true]\n  best_of: [1, 4]");
     std::fs::write(&config, ranking).unwrap();
     check(&run(&out));
-    assert_eq!(cache_files(&out), after, "the ranking diagnostic computed artifacts");
+    let ranked = cache_files(&out);
+    let others = |names: &[String]| names.iter().filter(|n| !n.starts_with("critic_ranking-") && !n.starts_with("eval-")).cloned().collect::<Vec<_>>();
+    assert_eq!(others(&ranked), others(&after), "the ranking diagnostic trained or sampled artifacts");
+    assert_eq!(count(&ranked, "critic_ranking", ".json"), 2 + 4, "{ranked:?}");
     let csv = std::fs::read_to_string(out.join("report").join("critic_ranking.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let methods: Vec<&str> = rows.iter().map(|row| row[4]).collect();
-    assert_eq!(methods, ["best-of-n", "eda-value", "best-of-n", "eda-value"], "{csv}");
+    assert_eq!(methods, ["best-of-n", "eda-value"].repeat(4), "{csv}");
     for row in &rows {
         let value = |i: usize| row[i].parse::<f64>().unwrap();
         let (spearman, top, best, tilt) = (value(8), value(10), value(11), value(12));
@@ -173,9 +177,17 @@ fn a_tiny_locomotion_experiment_runs_caches_and_reports() {
         assert!(spearman.abs() <= 1.0 + 1e-9 && (0.0..=1.0).contains(&value(9)), "{csv}");
         assert!(best >= -1e-3 && top <= best + 1e-3 && tilt <= best + 1e-3, "{csv}");
     }
+    let row = |best_of: usize, visited: bool, method: &str| {
+        let id = format!("best_of={best_of}-");
+        let visited = format!("visited={visited}");
+        rows.iter().find(|r| r[0].contains(&id) && r[0].contains(&visited) && r[4] == method).unwrap_or_else(|| panic!("no row for {id}{visited} {method}: {csv}"))[5..].to_vec()
+    };
+    for method in ["best-of-n", "eda-value"] {
+        assert_eq!(row(1, false, method), row(4, false, method), "{csv}");
+    }
     // On dataset states EDA's candidates are its aligned model's, not the set's: another mean
     // return over the same states.
-    assert_ne!(rows[0][7], rows[1][7], "{csv}");
+    assert_ne!(row(1, false, "best-of-n")[2], row(1, false, "eda-value")[2], "{csv}");
 
     // Best-of-n alone, from an empty cache: its record reads the alignment set, so the plan
     // computes the set for it too.
