@@ -230,14 +230,17 @@ impl LocomotionStages<'_> {
                 }
                 result.outside_box = Some(self.outside_box(&acted, c, set).map_err(fail)?);
                 if c.critic_ranking.states > 0 {
-                    // Rollouts cost tens of seconds: measured once per key, read back after.
-                    let path = self.cache.path("critic_ranking", &ranking_key(c, keys, method), "json");
-                    let ranking = if path.exists() {
-                        read_json(&path)?
-                    } else {
-                        let ranking = self.critic_ranking(method, &acted, c, keys, (set, lean.as_ref())).map_err(fail)?;
-                        write_json(&path, &ranking)?;
-                        ranking
+                    // Rollouts cost tens of seconds: a cached artifact like the stages', claimed
+                    // so that two processes sharing the cache do not both measure it.
+                    let key = ranking_key(c, keys, method);
+                    let path = self.cache.path("critic_ranking", &key, "json");
+                    let ranking = match self.cache.claim("critic_ranking", &key, &path, &run.id, self.log)? {
+                        None => read_json(&path)?,
+                        Some(_lock) => {
+                            let ranking = self.critic_ranking(method, &acted, c, keys, (set, lean.as_ref())).map_err(fail)?;
+                            write_json(&path, &ranking)?;
+                            ranking
+                        }
                     };
                     result.critic_ranking = Some(ranking);
                 }
