@@ -1,11 +1,11 @@
-# The paper's recipe (../table.yaml: beta per dataset from METHOD.md, Appendix E, no average, the
-# critic's Q as it is) for EDA value on the nine rows, at table-100k.yaml's stage budget: the
-# same cached behavior models (Adam 3e-3, no dropout), IQL critics (100k steps) and alignment
-# sets. 3 seeds x 10 episodes, best-of-4 by Q.
-include: paper-table.yaml
+# The paper's recipe for EDA value on the nine rows at table-100k.yaml's stage budget, so that
+# both columns share one budget and one cache (behavior models at Adam 3e-3 without dropout, IQL
+# 100k, the same alignment sets): the recipe's three changes undone, i.e. beta per dataset from
+# METHOD.md, Appendix E (../table.yaml), no matched tilt, no weight average, and the critic's Q as
+# it is. 3 seeds x 10 episodes, best-of-4 by Q.
+include: table-100k.yaml
 name: locomotion-paper-recipe-100k
-datasets: [halfcheetah-medium, halfcheetah-medium-replay, halfcheetah-medium-expert, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 locomotion:
-  pretrain: {learning_rate: 0.003}
-  net: {dropout: 0.0}
-  critic: {steps: 100000}
+  methods: [eda-value]
+  remove_critic_lean: false
+  align: {matched_tilt: 0.0, ema: 0.0}
