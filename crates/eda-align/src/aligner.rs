@@ -6,6 +6,8 @@
 //! candidates and minimises the configured loss on `l_k = beta (f_pi - f_mu)`. Dropout is off
 //! in both models (`energy` takes no masks).
 
+use std::borrow::Cow;
+
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, EpochSampler};
@@ -66,6 +68,18 @@ pub struct AlignConfig {
     /// paper's recipe); left out of the serialised config when 0.
     #[serde(skip_serializing_if = "is_zero")]
     pub ema: f64,
+    /// Caps each state's tilt (R3, docs/robust-alignment.md): a state whose Q values spread
+    /// wider than the set's mean within-state standard deviation has them shrunk toward their
+    /// mean until their standard deviation is that mean ([`AlignmentSet::with_spread_capped`]).
+    /// With `matched_tilt`, no state's labels then tilt by more than `matched_tilt` nats per
+    /// standard deviation of its own candidates. Off (false) in the paper's recipe; left out of
+    /// the serialised config when off.
+    #[serde(skip_serializing_if = "is_false")]
+    pub cap_state_tilt: bool,
+}
+
+fn is_false(flag: &bool) -> bool {
+    !*flag
 }
 
 fn is_full_range(max_time: &f64) -> bool {
@@ -91,6 +105,7 @@ impl Default for AlignConfig {
             anchor: 0.0,
             matched_tilt: 0.0,
             ema: 0.0,
+            cap_state_tilt: false,
         }
     }
 }
@@ -152,6 +167,16 @@ impl AlignConfig {
             return Err(AlignError::Config { field: "matched_tilt".into(), why: format!("alpha {} x the labels' within-state spread {spread} / {} is not a positive beta", self.alpha, self.matched_tilt) });
         }
         Ok(AlignConfig { beta, matched_tilt: 0.0, ..self.clone() })
+    }
+
+    /// `set` as this config aligns on it: with `cap_state_tilt`, each state's spread capped at
+    /// the set's mean within-state standard deviation (R3); otherwise `set` itself.
+    pub fn labelled<'a>(&self, set: &'a AlignmentSet) -> Cow<'a, AlignmentSet> {
+        if self.cap_state_tilt {
+            Cow::Owned(set.with_spread_capped(set.label_statistics(self.alpha).within_state_std))
+        } else {
+            Cow::Borrowed(set)
+        }
     }
 
     fn learning_rate_at(&self, step: usize) -> f64 {
@@ -328,6 +353,7 @@ pub fn align_with(
     set.validate_for(&behavior.config().net, "behavior model")?;
     let schedule = behavior.config().schedule;
     let config = &config.matched_to(set)?;
+    let set = &*config.labelled(set);
     let mut aligner = Aligner::new(behavior, config.clone())?;
     let mut sampler = EpochSampler::new(set.len(), config.batch_states, seed);
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(1));

@@ -39,6 +39,24 @@ impl AlignmentSet {
         (0..m).map(|i| i * n / m).collect()
     }
 
+    /// The set with each state's values shrunk toward their mean where their (population)
+    /// standard deviation exceeds `cap`, to exactly `cap`; other states are unchanged. Labels
+    /// `softmax(alpha Q / beta)` then tilt no state by more than `alpha cap / beta` nats per
+    /// standard deviation of its own candidates (R3).
+    pub fn with_spread_capped(&self, cap: f64) -> AlignmentSet {
+        let mut values = self.values.clone();
+        for group in values.chunks_exact_mut(self.k) {
+            let n = group.len() as f64;
+            let mean = group.iter().map(|&v| v as f64).sum::<f64>() / n;
+            let std = (group.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n).sqrt();
+            if std > cap {
+                let shrink = cap / std;
+                group.iter_mut().for_each(|v| *v = (mean + (*v as f64 - mean) * shrink) as f32);
+            }
+        }
+        AlignmentSet { values, ..self.clone() }
+    }
+
     /// Whether there are no states.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()

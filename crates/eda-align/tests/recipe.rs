@@ -112,6 +112,33 @@ fn the_matched_tilt_sets_beta_from_the_labels_spread() {
     assert!(config.matched_to(&flat).unwrap_err().to_string().contains("matched_tilt"));
 }
 
+#[test]
+fn the_state_tilt_cap_shrinks_only_the_wide_states_to_the_mean_spread() {
+    // Three states of K = 4 with standard deviations 0.5, 1 and 3: the mean spread is 1.5.
+    let spread = |v: &[f32]| {
+        let m = v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+        (m, (v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
+    };
+    let values = vec![0.5, -0.5, 0.5, -0.5, 2.0, 0.0, 2.0, 0.0, 8.0, 6.0, 7.0 + 17f32.sqrt(), 7.0 - 17f32.sqrt()];
+    let set = AlignmentSet { k: 4, action_dim: 1, state_dim: 1, states: vec![0.0, 1.0, 2.0], actions: vec![0.0; 12], values };
+    let before: Vec<(f64, f64)> = set.values.chunks(4).map(spread).collect();
+    assert!((before[2].1 - 3.0).abs() < 1e-5 && (set.label_statistics(1.0).within_state_std - 1.5).abs() < 1e-5, "{before:?}");
+
+    let config = AlignConfig { cap_state_tilt: true, matched_tilt: 0.5, ..AlignConfig::default() };
+    let capped = config.labelled(&set);
+    let after: Vec<(f64, f64)> = capped.values.chunks(4).map(spread).collect();
+    // The two narrow states are untouched; the wide one keeps its mean and its order and has
+    // exactly the mean spread, so its labels tilt by matched_tilt nats per its own std.
+    assert_eq!(capped.values[..8], set.values[..8]);
+    assert!((after[2].0 - before[2].0).abs() < 1e-5 && (after[2].1 - 1.5).abs() < 1e-5, "{after:?}");
+    let order = |v: &[f32]| { let mut i: Vec<usize> = (0..v.len()).collect(); i.sort_by(|&a, &b| v[a].total_cmp(&v[b])); i };
+    assert_eq!(order(&capped.values[8..]), order(&set.values[8..]));
+    // The matched beta is taken before the cap, from the set's own mean spread.
+    assert!((config.matched_to(&set).unwrap().beta - 3.0 * 1.5 / 0.5).abs() < 1e-5);
+    // Off, the set is the one given.
+    assert!(matches!(AlignConfig::default().labelled(&set), std::borrow::Cow::Borrowed(_)));
+}
+
 /// A module's float parameters in traversal order.
 fn weights(model: &Bdm) -> Vec<f64> {
     struct Collect(Vec<f64>);

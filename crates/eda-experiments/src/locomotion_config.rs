@@ -321,6 +321,11 @@ pub struct LocomotionConfig {
     pub sampler: DpmSolverConfig,
     /// Evaluation episodes per model.
     pub episodes: usize,
+    /// Evaluate on the validation episodes instead of the reported ones: other reset seeds,
+    /// apart from every run's reported episodes, for choosing a setting (a tilt per row, say)
+    /// without the episodes it is then reported on (default: off).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub validation_episodes: bool,
     /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
     pub best_of: usize,
     /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off). With
@@ -377,6 +382,7 @@ impl Default for LocomotionConfig {
             align: AlignConfig { alpha: 3.0, beta: 1.0, learning_rate: 1e-4, batch_states: 64, steps: 1500, ..AlignConfig::default() },
             sampler: DpmSolverConfig::default(),
             episodes: 10,
+            validation_episodes: false,
             best_of: 4,
             best_of_lean: None,
             remove_critic_lean: false,

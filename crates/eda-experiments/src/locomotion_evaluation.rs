@@ -202,10 +202,11 @@ impl LocomotionStages<'_> {
     }
 }
 
-/// The reset seeds of a run's evaluation episodes: apart from the SAC evaluations' and from each
-/// other training seed's.
+/// The reset seeds of a run's evaluation episodes: apart from the SAC evaluations', from each
+/// other training seed's, and between the reported and the validation episodes.
 pub(crate) fn episode_seeds(c: &LocomotionConfig) -> Vec<u64> {
-    (0..c.episodes as u64).map(|i| 1_000_000 + 1000 * c.seed + i).collect()
+    let first = if c.validation_episodes { 2_000_000 } else { 1_000_000 };
+    (0..c.episodes as u64).map(|i| first + 1000 * c.seed + i).collect()
 }
 
 /// The seed of a method's evaluation RNG (its samples, in episode order).

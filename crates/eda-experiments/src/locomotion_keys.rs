@@ -90,6 +90,8 @@ impl Keys {
                     Perturbation::None => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed)),
                     moved => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, moved)),
                 };
+                // The reported episodes keep the keys they had before validation episodes existed.
+                let key = if c.validation_episodes { stage_key("eval", &(key, "validation-episodes")) } else { key };
                 (m, key)
             })
             .collect();
@@ -120,4 +122,31 @@ pub(crate) fn behavior_cloning_config(c: &LocomotionConfig) -> PretrainConfig {
 /// Independent seeds per stage (FNV-1a of the stage name, the seed folded in).
 pub(crate) fn stage_seed(seed: u64, stage: &str) -> u64 {
     fnv1a64(format!("{stage}:{seed}").as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::locomotion_config::DatasetName;
+    use crate::locomotion_evaluation::episode_seeds;
+
+    /// Validation episodes are other episodes of the same trained models: every evaluation
+    /// key changes and no model's, and no validation reset seed is a reported one of any seed.
+    #[test]
+    fn validation_episodes_change_only_the_evaluations() {
+        let mut c = LocomotionConfig { dataset: DatasetName { task: eda_envs::LocomotionTask::Hopper, recipe: eda_envs::Recipe::Random }, ..LocomotionConfig::default() };
+        let reported = Keys::of(&c).unwrap();
+        c.validation_episodes = true;
+        let validation = Keys::of(&c).unwrap();
+        assert_eq!((&reported.behavior, &reported.critic, &reported.set, &reported.models), (&validation.behavior, &validation.critic, &validation.set, &validation.models));
+        assert_eq!(reported.evals.len(), validation.evals.len());
+        assert!(reported.evals.iter().all(|(m, key)| validation.evals[m] != *key));
+
+        let seeds = |validation_episodes: bool| -> Vec<u64> {
+            (0..4).flat_map(|seed| episode_seeds(&LocomotionConfig { seed, validation_episodes, ..c.clone() })).collect()
+        };
+        let (reported, validation) = (seeds(false), seeds(true));
+        assert_eq!(validation.len(), 40);
+        assert!(validation.iter().all(|s| !reported.contains(s)), "{validation:?} against {reported:?}");
+    }
 }

@@ -246,7 +246,7 @@ impl LocomotionStages<'_> {
                 }
                 if method.alignment_loss().is_some() {
                     let align = aligned_config(c, method).matched_to(set).map_err(|e| fail(e.to_string()))?;
-                    result.score_move = score_move(&acted, behavior, set, align.alpha, align.beta, SCORE_MOVE_BINS, DIAGNOSTIC_STATES, c.seed, &self.device)
+                    result.score_move = score_move(&acted, behavior, &align.labelled(set), align.alpha, align.beta, SCORE_MOVE_BINS, DIAGNOSTIC_STATES, c.seed, &self.device)
                         .map_err(|e| fail(e.to_string()))?;
                 }
             }

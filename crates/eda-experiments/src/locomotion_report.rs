@@ -115,11 +115,12 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
     let seeds: std::collections::BTreeSet<u64> = records.iter().map(|r| r.config.seed).collect();
     let has_diffusion_ql = records.iter().any(|r| r.config.methods.contains(&Method::DiffusionQl));
     format!(
-        "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} episodes. \
+        "D4RL normalised score, mean ± std over training seeds {seeds:?} of each seed's mean over {} {}episodes. \
          Budget: {} generated transitions{}, behavior models {} steps x {}, IQL {} steps, AWR {} steps,{} \
          alignment {} steps x {} states, K = {}, alpha = {}, {} of the states labelled, best-of-{} by {} for best-of-n{} and EDA, \
          sampler order {} with {} steps clipped to the action box.\n\n",
         c.episodes,
+        if c.validation_episodes { "validation " } else { "" },
         c.dataset_size,
         if records.iter().any(|r| r.config.dataset.recipe == Recipe::MediumReplay) { " (medium-replay: as many as SAC took to reach the medium snapshot)" } else { "" },
         c.pretrain.steps,
