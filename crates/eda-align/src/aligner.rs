@@ -74,12 +74,8 @@ pub struct AlignConfig {
     /// With `matched_tilt`, no state's labels then tilt by more than `matched_tilt` nats per
     /// standard deviation of its own candidates. Off (false) in the paper's recipe; left out of
     /// the serialised config when off.
-    #[serde(skip_serializing_if = "is_false")]
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub cap_state_tilt: bool,
-}
-
-fn is_false(flag: &bool) -> bool {
-    !*flag
 }
 
 fn is_full_range(max_time: &f64) -> bool {

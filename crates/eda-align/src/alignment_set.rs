@@ -7,6 +7,7 @@ use eda_data::ToyTask;
 use eda_models::{DpmSolver, NetConfig, NoisePredictor};
 use rand::Rng;
 
+use crate::label_statistics::state_mean_and_std;
 use crate::AlignError;
 
 /// `N` states, each with `K` candidate actions and their labels, row-major.
@@ -46,9 +47,7 @@ impl AlignmentSet {
     pub fn with_spread_capped(&self, cap: f64) -> AlignmentSet {
         let mut values = self.values.clone();
         for group in values.chunks_exact_mut(self.k) {
-            let n = group.len() as f64;
-            let mean = group.iter().map(|&v| v as f64).sum::<f64>() / n;
-            let std = (group.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n).sqrt();
+            let (mean, std) = state_mean_and_std(group);
             if std > cap {
                 let shrink = cap / std;
                 group.iter_mut().for_each(|v| *v = (mean + (*v as f64 - mean) * shrink) as f32);

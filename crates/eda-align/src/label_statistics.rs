@@ -22,6 +22,14 @@ pub struct LabelStatistics {
     pub mean_top_weight: f64,
 }
 
+/// The mean and the population standard deviation of one state's labels: the spread that
+/// `within_state_std` averages and [`AlignmentSet::with_spread_capped`] caps.
+pub(crate) fn state_mean_and_std(labels: &[f32]) -> (f64, f64) {
+    let n = labels.len() as f64;
+    let mean = labels.iter().map(|&v| v as f64).sum::<f64>() / n;
+    (mean, (labels.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n).sqrt())
+}
+
 impl AlignmentSet {
     /// The statistics of the labels, the softmax taken at `alpha` (M7's label scale); NaN for
     /// a set without states.
@@ -37,9 +45,8 @@ impl AlignmentSet {
             let q: Vec<f64> = group.iter().map(|&v| v as f64).collect();
             let (lo, hi) = q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
             let group_sum = q.iter().sum::<f64>();
-            let m = group_sum / q.len() as f64;
             (sum, min, max) = (sum + group_sum, min.min(lo), max.max(hi));
-            std_sum += (q.iter().map(|v| (v - m).powi(2)).sum::<f64>() / q.len() as f64).sqrt();
+            std_sum += state_mean_and_std(group).1;
             // The top weight is 1 / sum_k exp(alpha (Q_k - Q_max)).
             top_sum += 1.0 / q.iter().map(|v| (alpha * (v - hi)).exp()).sum::<f64>();
             spreads.push(hi - lo);
