@@ -218,20 +218,45 @@ pub fn agreement_with_flex(net: &NetConfig, rows: usize, device: &Device) -> (f6
     (worst(&reference.0, &other.0), worst(&reference.1, &other.1))
 }
 
-/// This core's measured f32 FMA peak in GFLOP/s: 12 independent 8-lane AVX2 FMA chains (enough
-/// to cover the FMA latency on two pipes) over registers only, so nothing but the FMA units is
-/// timed. `None` where the CPU has no AVX2 + FMA.
+/// This core's measured f32 FMA peak in GFLOP/s: 12 independent FMA chains (enough to cover
+/// the FMA latency on two pipes) over registers only, so nothing but the FMA units is timed. The
+/// chains are 16-lane AVX-512 where the CPU has it (the width gemm then uses; a core that splits
+/// 512-bit FMAs in halves, as Zen 4, shows the same peak as with 8 lanes), else 8-lane AVX2.
+/// `None` where the CPU has neither.
 pub fn fma_peak_gflops() -> Option<f64> {
     #[cfg(target_arch = "x86_64")]
     {
+        let iterations = 20_000_000u64;
+        let best = |chains: &dyn Fn() -> f64| (0..5).map(|_| chains()).fold(f64::INFINITY, f64::min);
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the feature the function enables was detected just above.
+            let seconds = best(&|| unsafe { fma_chains_512(iterations) });
+            return Some(12.0 * 16.0 * 2.0 * iterations as f64 / seconds / 1e9);
+        }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            let iterations = 20_000_000u64;
             // SAFETY: the features the function enables were detected just above.
-            let seconds = (0..5).map(|_| unsafe { fma_chains(iterations) }).fold(f64::INFINITY, f64::min);
+            let seconds = best(&|| unsafe { fma_chains(iterations) });
             return Some(12.0 * 8.0 * 2.0 * iterations as f64 / seconds / 1e9);
         }
     }
     None
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn fma_chains_512(iterations: u64) -> f64 {
+    use std::arch::x86_64::*;
+    let (x, y) = (_mm512_set1_ps(0.999_999), _mm512_set1_ps(1e-7));
+    let mut acc = [_mm512_set1_ps(1.0); 12];
+    let start = Instant::now();
+    for _ in 0..iterations {
+        for a in acc.iter_mut() {
+            *a = _mm512_fmadd_ps(*a, x, y);
+        }
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    std::hint::black_box(acc.iter().map(|&a| _mm512_reduce_add_ps(a)).sum::<f32>());
+    seconds
 }
 
 #[cfg(target_arch = "x86_64")]
