@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::awr::awr_loss;
-use crate::iql_training::update;
+use crate::iql_training::{graph_update, update};
 use crate::transition_batch::TransitionBatch;
 use crate::{DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlConfig, IqlNetConfig};
 
@@ -31,6 +31,17 @@ fn random_batch(batch: usize, net: &IqlNetConfig, rng: &mut ChaCha8Rng, device: 
 
 /// One IQL update at `batch`.
 pub fn iql_update(net: &IqlNetConfig, batch: usize, device: &Device) -> BenchRow {
+    timed_update(net, batch, device, update, "")
+}
+
+/// The same update with burn's autodiff forming the gradients, for the A/B row.
+pub fn iql_update_autodiff(net: &IqlNetConfig, batch: usize, device: &Device) -> BenchRow {
+    timed_update(net, batch, device, graph_update, ", burn's autodiff")
+}
+
+type Update = fn(Iql, &mut Adam, TransitionBatch, &IqlConfig) -> Result<(Iql, crate::IqlLosses), crate::CriticError>;
+
+fn timed_update(net: &IqlNetConfig, batch: usize, device: &Device, update: Update, label: &str) -> BenchRow {
     let ad = device.clone().autodiff();
     let mut iql = Some(Iql::new(net.clone(), 0, &ad).expect("benchmark config is valid"));
     let mut adam = Adam::new(3e-4);
@@ -43,7 +54,7 @@ pub fn iql_update(net: &IqlNetConfig, batch: usize, device: &Device) -> BenchRow
     let q = mlp_macs(&[&[net.state_dim + net.action_dim], net.hidden.as_slice(), &[1]].concat());
     let v = mlp_macs(&[&[net.state_dim], net.hidden.as_slice(), &[1]].concat());
     let macs = 2.0 * q + 3.0 * v + v + 2.0 * 3.0 * q;
-    BenchRow { name: format!("IQL update (V, twin Q, EMA), batch {batch}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
+    BenchRow { name: format!("IQL update (V, twin Q, EMA), batch {batch}{label}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
 }
 
 /// One AWR policy step at `batch`.
@@ -66,5 +77,5 @@ pub fn awr_step(net: &IqlNetConfig, batch: usize, device: &Device) -> BenchRow {
 /// The crate's table at the reference sizes (|S| = 17, |A| = 6, 256-256 networks).
 pub fn reference_table(device: &Device) -> Vec<BenchRow> {
     let net = IqlNetConfig::default();
-    vec![iql_update(&net, 256, device), iql_update(&net, 1024, device), awr_step(&net, 256, device)]
+    vec![iql_update(&net, 256, device), iql_update_autodiff(&net, 256, device), iql_update(&net, 1024, device), iql_update_autodiff(&net, 1024, device), awr_step(&net, 256, device)]
 }

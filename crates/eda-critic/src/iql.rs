@@ -74,6 +74,11 @@ impl Iql {
         &self.q_target
     }
 
+    /// The value network V.
+    pub(crate) fn value_net(&self) -> &Mlp {
+        &self.value
+    }
+
     /// `V(s)`, `[B]`.
     pub fn value(&self, states: Tensor<2>) -> Tensor<1> {
         self.value.forward(states).squeeze_dim(1)

@@ -1,14 +1,15 @@
 //! The IQL training loop: per minibatch, one value step (M5) against the target Q, one Q step
 //! (M6) against the updated value, then one EMA step of the target, as in the reference code.
 
-use burn::tensor::Device;
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::Transitions;
-use eda_models::{Adam, TrainingCheckpoint, TrainingLoop};
+use eda_models::{Adam, HostMlp, TrainingCheckpoint, TrainingLoop};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::iql_loss::{expectile_loss, td_loss};
+use crate::iql_loss::{expectile_loss, expectile_loss_gradient, td_loss, td_loss_gradient};
 use crate::transition_batch::{TransitionBatch, TransitionTable};
 use crate::{CriticError, Iql};
 
@@ -105,8 +106,19 @@ pub fn train_iql(
     run.run(iql, ChaCha8Rng::seed_from_u64(seed), step, on_step)
 }
 
-/// One IQL step on one minibatch.
+/// One IQL step on one minibatch. On the Flex CPU backend the gradients are formed by hand
+/// ([`host_update`]: the same numbers bit for bit, without an autodiff graph); elsewhere by
+/// burn's autodiff ([`graph_update`]).
 pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
+    if batch.states.device() == Device::flex().autodiff() {
+        host_update(iql, adam, batch, config)
+    } else {
+        graph_update(iql, adam, batch, config)
+    }
+}
+
+/// One IQL step through burn's autodiff.
+pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
     // (M5) V toward the tau-expectile of the target Q.
     let u = iql.target_min(batch.states.clone(), batch.actions.clone()) - iql.value(batch.states.clone());
     let (iql, value) = adam.step(iql, expectile_loss(u, config.expectile))?;
@@ -118,4 +130,98 @@ pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: 
     let (iql, q) = adam.step(iql, td_loss(q1, q2, y))?;
 
     Ok((iql.update_target(config.target_rate), IqlLosses { value, q }))
+}
+
+/// One IQL step with the networks on the host ([`HostMlp`]): the same two losses, their
+/// gradients written out ([`expectile_loss_gradient`], [`td_loss_gradient`]) and handed to the
+/// same Adam, then the same EMA step. The loss values come from the loss functions themselves.
+pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
+    let inner = Device::flex();
+    let rows = batch.rewards.dims()[0];
+    let host = |t: Tensor<2>| t.into_data().try_into_vec::<f32>().expect("f32 batch");
+    let host1 = |t: Tensor<1>| t.into_data().try_into_vec::<f32>().expect("f32 batch");
+    let on_inner = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), &inner);
+    let states = host(batch.states.clone());
+    let state_actions = host(Tensor::cat(vec![batch.states, batch.actions], 1));
+
+    // (M5) V toward the tau-expectile of the target Q.
+    let [t1, t2] = iql.target_q().networks().map(|q| HostMlp::of(q).forward(state_actions.clone(), rows));
+    let value_net = HostMlp::of(iql.value_net());
+    let v = value_net.forward(states, rows);
+    let u: Vec<f32> = t1.output().iter().zip(t2.output()).zip(v.output()).map(|((a, b), v)| a.min(*b) - v).collect();
+    let loss = expectile_loss(on_inner(&u), config.expectile).into_scalar::<f64>();
+    let grad_v: Vec<f32> = expectile_loss_gradient(&u, config.expectile).iter().map(|g| -g).collect();
+    let mut grads = GradientsParams::new();
+    value_net.gradients(&v, grad_v, &mut grads, &inner);
+    let (iql, value) = adam.apply(iql, grads, loss)?;
+
+    // (M6) both Q toward r + gamma (1 - d) V(s'), with V just updated and held fixed.
+    let v_next = HostMlp::of(iql.value_net()).forward(host(batch.next_states), rows);
+    let (rewards, dones) = (host1(batch.rewards), host1(batch.dones));
+    let discount = config.discount as f32;
+    let y: Vec<f32> = rewards.iter().zip(&dones).zip(v_next.output()).map(|((r, d), v)| r + ((-d + 1.0) * v) * discount).collect();
+    let online = iql.online_q().networks().map(HostMlp::of);
+    let [q1, q2] = [0, 1].map(|i| online[i].forward(state_actions.clone(), rows));
+    let loss = td_loss(on_inner(q1.output()), on_inner(q2.output()), on_inner(&y)).into_scalar::<f64>();
+    let mut grads = GradientsParams::new();
+    for (net, q) in online.iter().zip([&q1, &q2]) {
+        net.gradients(q, td_loss_gradient(q.output(), &y), &mut grads, &inner);
+    }
+    let (iql, q) = adam.apply(iql, grads, loss)?;
+
+    Ok((iql.update_target(config.target_rate), IqlLosses { value, q }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::IqlNetConfig;
+    use burn::module::{Module, ModuleVisitor, Param};
+    use eda_models::standard_normal;
+
+    fn bits(iql: &Iql) -> Vec<u32> {
+        struct Collect(Vec<u32>);
+        impl ModuleVisitor for Collect {
+            fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+                self.0.extend(param.val().into_data().iter::<f32>().map(f32::to_bits));
+            }
+        }
+        let mut collect = Collect(Vec::new());
+        iql.visit(&mut collect);
+        collect.0
+    }
+
+    fn batch(rows: usize, net: &IqlNetConfig, seed: u64, device: &Device) -> TransitionBatch {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let dones: Vec<f32> = (0..rows).map(|i| if i % 5 == 0 { 1.0 } else { 0.0 }).collect();
+        TransitionBatch {
+            states: standard_normal(rows, net.state_dim, &mut rng, device),
+            actions: standard_normal(rows, net.action_dim, &mut rng, device).clamp(-1.0, 1.0),
+            rewards: standard_normal(rows, 1, &mut rng, device).squeeze_dim(1),
+            next_states: standard_normal(rows, net.state_dim, &mut rng, device),
+            dones: Tensor::from_data(TensorData::new(dones, [rows]), device),
+        }
+    }
+
+    /// Steps with the hand-written gradients give burn autodiff's weights (online, target and
+    /// V) and losses bit for bit, at the reference width (whose products run on rayon) and at a
+    /// small one with a batch whose 1 / B is inexact.
+    #[test]
+    fn the_host_step_is_the_autodiff_step_bit_for_bit() {
+        let device = Device::flex().autodiff();
+        for (net, rows) in [(IqlNetConfig::default(), 256), (IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40] }, 37)] {
+            let start = Iql::new(net.clone(), 3, &device).unwrap();
+            let config = IqlConfig { expectile: 0.7, discount: 0.99, ..IqlConfig::default() };
+            let (mut host, mut graph) = (start.clone(), start.clone());
+            let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
+            for step in 0..4 {
+                let (h, host_losses) = host_update(host, &mut host_adam, batch(rows, &net, step, &device), &config).unwrap();
+                let (g, graph_losses) = graph_update(graph, &mut graph_adam, batch(rows, &net, step, &device), &config).unwrap();
+                assert_eq!(host_losses, graph_losses, "losses at step {step}, width {:?}", net.hidden);
+                assert_eq!(bits(&h), bits(&g), "weights after step {step}, width {:?}", net.hidden);
+                (host, graph) = (h, g);
+            }
+            assert_ne!(bits(&host), bits(&start), "the steps moved the weights");
+        }
+    }
 }

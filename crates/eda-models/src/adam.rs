@@ -63,6 +63,16 @@ impl Adam {
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         Ok((self.optimizer.step(self.learning_rate, model, grads), value))
     }
+
+    /// One update of `model` with gradients formed elsewhere (by hand, as the IQL critic's host
+    /// path does), for a loss of `loss`. As [`Adam::step`], a NaN or infinite loss is an error
+    /// and applies nothing.
+    pub fn apply<M: Module>(&mut self, model: M, grads: GradientsParams, loss: f64) -> Result<(M, f64), ModelError> {
+        if !loss.is_finite() {
+            return Err(ModelError::NonFinite { what: format!("training loss ({loss})") });
+        }
+        Ok((self.optimizer.step(self.learning_rate, model, grads), loss))
+    }
 }
 
 /// burn's Adam update (no weight decay, no AMSGrad) as one loop per parameter on the CPU.

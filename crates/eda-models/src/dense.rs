@@ -45,6 +45,11 @@ impl Dense {
         g.matmul(self.weight.val().slice([cols, 0..d_out]).transpose())
     }
 
+    /// The weight and bias parameters (their values and ids).
+    pub fn params(&self) -> (&Param<Tensor<2>>, &Param<Tensor<1>>) {
+        (&self.weight, &self.bias)
+    }
+
     /// The weight matrix `[d_in, d_out]`.
     pub fn weight(&self) -> Tensor<2> {
         self.weight.val()

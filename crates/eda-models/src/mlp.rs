@@ -18,6 +18,11 @@ impl Mlp {
         Self { layers: sizes.windows(2).map(|w| Dense::new(w[0], w[1], rng, device)).collect() }
     }
 
+    /// The layers, input first.
+    pub fn layers(&self) -> &[Dense] {
+        &self.layers
+    }
+
     /// The forward pass.
     pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len().saturating_sub(1);

@@ -21,6 +21,11 @@ impl TwinQ {
         Self { q1: Mlp::new(&sizes, rng, device), q2: Mlp::new(&sizes, rng, device) }
     }
 
+    /// The two networks, `Q1` first.
+    pub fn networks(&self) -> [&Mlp; 2] {
+        [&self.q1, &self.q2]
+    }
+
     /// Both values, each `[B]`.
     pub fn both(&self, states: Tensor<2>, actions: Tensor<2>) -> (Tensor<1>, Tensor<1>) {
         let input = Tensor::cat(vec![states, actions], 1);

@@ -1,0 +1,137 @@
+//! An [`Mlp`]'s weights on the host, with a forward pass that keeps its activations and the
+//! parameter gradients of a loss whose output gradient is given: backpropagation without an
+//! autodiff graph, for training loops of plain MLPs (the IQL critic; issue 26).
+//!
+//! The numbers are burn's autodiff's on the Flex backend bit for bit: every product is the
+//! `gemm` call burn-flex makes for the same matmul (shapes, strides, threads), the bias is added
+//! after the product, and a bias gradient sums its rows first to last as burn-flex's `sum_dim`
+//! does (tested against an IQL step in eda-critic). What is saved is the graph: no tensor per
+//! op, no allocation per op, and no copy of each product's output.
+
+use burn::module::ParamId;
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
+
+use crate::{Dense, Mlp};
+
+/// burn-flex's threshold (multiply-adds) above which a product runs on the current rayon pool.
+const PARALLEL_THRESHOLD: usize = 192 * 192 * 192;
+
+/// One layer `y = x W + b`, `W` row-major `[d_in, d_out]`.
+struct HostLayer {
+    weight: Vec<f32>,
+    bias: Vec<f32>,
+    d_in: usize,
+    d_out: usize,
+    ids: (ParamId, ParamId),
+}
+
+/// The weights of a ReLU [`Mlp`] (`Dense -> ReLU -> ... -> Dense`), copied to the host.
+pub struct HostMlp {
+    layers: Vec<HostLayer>,
+}
+
+/// What [`HostMlp::forward`] keeps for [`HostMlp::gradients`]: each layer's input, row-major.
+pub struct MlpActivations {
+    rows: usize,
+    inputs: Vec<Vec<f32>>,
+    output: Vec<f32>,
+}
+
+impl MlpActivations {
+    /// The network's output, `[rows, d_out]` row-major.
+    pub fn output(&self) -> &[f32] {
+        &self.output
+    }
+}
+
+/// `dst = lhs x rhs` for `[m, k] x [k, n]`, each operand given by its row and column strides,
+/// with the arguments and threads burn-flex uses for a 2-D matmul.
+#[allow(clippy::too_many_arguments)]
+fn product(m: usize, n: usize, k: usize, dst: &mut [f32], lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
+    assert_eq!(dst.len(), m * n, "product: output size");
+    let parallelism = if m.saturating_mul(n).saturating_mul(k) >= PARALLEL_THRESHOLD { gemm::Parallelism::Rayon(0) } else { gemm::Parallelism::None };
+    // SAFETY: the strides describe `lhs` as [m, k] and `rhs` as [k, n] inside their slices (the
+    // callers below pass row-major buffers of exactly those sizes, or their transposes), and
+    // `dst` is a row-major [m, n] buffer of its own.
+    unsafe {
+        gemm::gemm(m, n, k, dst.as_mut_ptr(), 1, n as isize, false, lhs.as_ptr(), lhs_cs, lhs_rs, rhs.as_ptr(), rhs_cs, rhs_rs, 0.0f32, 1.0f32, false, false, false, parallelism);
+    }
+}
+
+fn host_values<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
+    tensor.into_data().try_into_vec::<f32>().expect("MLP parameters are f32")
+}
+
+impl HostLayer {
+    fn of(layer: &Dense) -> Self {
+        let (weight, bias) = layer.params();
+        Self { weight: host_values(weight.val()), bias: host_values(bias.val()), d_in: layer.d_in(), d_out: layer.d_out(), ids: (weight.id, bias.id) }
+    }
+}
+
+impl HostMlp {
+    /// A copy of `mlp`'s current weights.
+    pub fn of(mlp: &Mlp) -> Self {
+        Self { layers: mlp.layers().iter().map(HostLayer::of).collect() }
+    }
+
+    /// The forward pass on `rows` inputs (`x` row-major `[rows, d_in]`), keeping what the
+    /// gradients need.
+    pub fn forward(&self, x: Vec<f32>, rows: usize) -> MlpActivations {
+        let last = self.layers.len() - 1;
+        let mut inputs = Vec::with_capacity(self.layers.len());
+        let mut h = x;
+        for (i, layer) in self.layers.iter().enumerate() {
+            assert_eq!(h.len(), rows * layer.d_in, "HostMlp::forward: input width");
+            let mut y = vec![0.0f32; rows * layer.d_out];
+            product(rows, layer.d_out, layer.d_in, &mut y, &h, layer.d_in as isize, 1, &layer.weight, layer.d_out as isize, 1);
+            for row in y.chunks_exact_mut(layer.d_out) {
+                for (y, b) in row.iter_mut().zip(&layer.bias) {
+                    *y += b;
+                }
+            }
+            if i < last {
+                y.iter_mut().for_each(|y| *y = y.max(0.0));
+            }
+            inputs.push(std::mem::replace(&mut h, y));
+        }
+        MlpActivations { rows, inputs, output: h }
+    }
+
+    /// The gradients of a loss with respect to every weight and bias, given its gradient at the
+    /// output (`grad_output` row-major `[rows, d_out]`), registered under the parameters' ids on
+    /// `device` (the autodiff device's inner one, where burn's optimisers expect them). The
+    /// input's gradient is not formed, as burn skips it for an input that needs none.
+    pub fn gradients(&self, activations: &MlpActivations, grad_output: Vec<f32>, grads: &mut GradientsParams, device: &Device) {
+        let rows = activations.rows;
+        let mut g = grad_output;
+        for (i, layer) in self.layers.iter().enumerate().rev() {
+            let (d_in, d_out) = (layer.d_in, layer.d_out);
+            assert_eq!(g.len(), rows * d_out, "HostMlp::gradients: output gradient width");
+            let x = &activations.inputs[i];
+            // dW = x^T g, with x^T read through x's strides as burn's transpose view does.
+            let mut grad_weight = vec![0.0f32; d_in * d_out];
+            product(d_in, d_out, rows, &mut grad_weight, x, 1, d_in as isize, &g, d_out as isize, 1);
+            // db = the rows of g summed first to last.
+            let mut grad_bias = vec![0.0f32; d_out];
+            for row in g.chunks_exact(d_out) {
+                for (acc, v) in grad_bias.iter_mut().zip(row) {
+                    *acc += v;
+                }
+            }
+            grads.register(layer.ids.0, Tensor::<2>::from_data(TensorData::new(grad_weight, [d_in, d_out]), device));
+            grads.register(layer.ids.1, Tensor::<1>::from_data(TensorData::new(grad_bias, [d_out]), device));
+            if i > 0 {
+                // dx = g W^T, then through the ReLU that produced x (zero where x is not positive).
+                let mut grad_x = vec![0.0f32; rows * d_in];
+                product(rows, d_in, d_out, &mut grad_x, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
+                for (gx, &x) in grad_x.iter_mut().zip(x) {
+                    // A select, not a branch, so that it vectorises.
+                    *gx = if x <= 0.0 { 0.0 } else { *gx };
+                }
+                g = grad_x;
+            }
+        }
+    }
+}
