@@ -25,8 +25,8 @@ pub const TORCH_SCRIPT: &str = "scripts/bench/torch_bench.py";
 pub const TORCH_SETUP: &str = "scripts/bench/setup-torch.sh";
 
 /// The eda side: the rows `torch_bench.py` has, under the same names, at the reference sizes,
-/// and two A/B rows without PyTorch's counterpart (burn's unfused Adam, the sampler in one
-/// piece: eda before issue 26's kernels).
+/// and three A/B rows without PyTorch's counterpart (burn's unfused Adam, the IQL step through
+/// burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
 pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
     let net = NetConfig::default();
     vec![
@@ -36,6 +36,7 @@ pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
         benchmark::bdm_train_step(&net, 2048, device),
         eda_align::benchmark::alignment_step(&net, 256, 16, device),
         eda_critic::benchmark::iql_update(&eda_critic::IqlNetConfig::default(), 256, device),
+        eda_critic::benchmark::iql_update_autodiff(&eda_critic::IqlNetConfig::default(), 256, device),
         benchmark::bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),
         benchmark::bdm_sampling_one_piece(&net, 256, 16, &DpmSolverConfig::default(), device),
     ]
@@ -144,7 +145,7 @@ pub fn comparison_table(measured: &[Measured], fma_peak: Option<f64>) -> String 
         out += "\n";
     }
     if let Some(peak) = fma_peak {
-        out += &format!("\nFMA peak, measured on one core (12 AVX2 FMA chains): {peak:.1} GFLOP/s per core.");
+        out += &format!("\nFMA peak, measured on one core (12 FMA chains, AVX-512 where the CPU has it, else AVX2): {peak:.1} GFLOP/s per core.");
         for m in measured {
             if let Some(g) = m.eda.iter().find(|r| r.name.starts_with("f32 GEMM")) {
                 out += &format!(" eda's GEMM at {} thr: {:.1} GFLOP/s = {:.0} % of {} x peak.", m.threads, g.gflops(), 100.0 * g.gflops() / (peak * m.threads as f64), m.threads);
