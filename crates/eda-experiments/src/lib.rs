@@ -10,6 +10,7 @@ pub mod critic_lean;
 pub mod critic_ranking;
 mod error;
 pub mod figures;
+pub mod heap_retention;
 pub mod report;
 pub mod results_store;
 pub mod run_scope;

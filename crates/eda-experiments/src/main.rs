@@ -702,6 +702,7 @@ fn inspect_alignment_set(set: &eda_align::AlignmentSet, alpha: f64) -> String {
 }
 
 fn main() -> ExitCode {
+    eda_experiments::heap_retention::retain_freed_memory();
     eda_experiments::termination::install();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
