@@ -152,7 +152,7 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
     let loss = expectile_loss(on_inner(&u), config.expectile).into_scalar::<f64>();
     let grad_v: Vec<f32> = expectile_loss_gradient(&u, config.expectile).iter().map(|g| -g).collect();
     let mut grads = GradientsParams::new();
-    value_net.gradients(&v, grad_v, &mut grads, &inner);
+    value_net.gradients(&v, grad_v, &mut grads);
     let (iql, value) = adam.apply(iql, grads, loss)?;
 
     // (M6) both Q toward r + gamma (1 - d) V(s'), with V just updated and held fixed.
@@ -165,7 +165,7 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
     let loss = td_loss(on_inner(q1.output()), on_inner(q2.output()), on_inner(&y)).into_scalar::<f64>();
     let mut grads = GradientsParams::new();
     for (net, q) in online.iter().zip([&q1, &q2]) {
-        net.gradients(q, td_loss_gradient(q.output(), &y), &mut grads, &inner);
+        net.gradients(q, td_loss_gradient(q.output(), &y), &mut grads);
     }
     let (iql, q) = adam.apply(iql, grads, loss)?;
 

@@ -101,9 +101,11 @@ impl HostMlp {
 
     /// The gradients of a loss with respect to every weight and bias, given its gradient at the
     /// output (`grad_output` row-major `[rows, d_out]`), registered under the parameters' ids on
-    /// `device` (the autodiff device's inner one, where burn's optimisers expect them). The
-    /// input's gradient is not formed, as burn skips it for an input that needs none.
-    pub fn gradients(&self, activations: &MlpActivations, grad_output: Vec<f32>, grads: &mut GradientsParams, device: &Device) {
+    /// the Flex device (the inner device of the Flex autodiff device these numbers match, where
+    /// burn's optimisers expect them; a gradient on another device would move the parameter
+    /// there). The input's gradient is not formed, as burn skips it for an input that needs none.
+    pub fn gradients(&self, activations: &MlpActivations, grad_output: Vec<f32>, grads: &mut GradientsParams) {
+        let device = &Device::flex();
         let rows = activations.rows;
         let mut g = grad_output;
         for (i, layer) in self.layers.iter().enumerate().rev() {
