@@ -25,15 +25,17 @@ pub const TORCH_SCRIPT: &str = "scripts/bench/torch_bench.py";
 pub const TORCH_SETUP: &str = "scripts/bench/setup-torch.sh";
 
 /// The eda side: the rows `torch_bench.py` has, under the same names, at the reference sizes,
-/// and three A/B rows without PyTorch's counterpart (burn's unfused Adam, the IQL step through
-/// burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
+/// and A/B rows without PyTorch's counterpart (burn's unfused Adam, the BDM and IQL steps
+/// through burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
 pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
     let net = NetConfig::default();
     vec![
         benchmark::gemm_rate(2048, 256, 1024, device),
         benchmark::bdm_train_step(&net, 256, device),
         benchmark::bdm_train_step_unfused(&net, 256, device),
+        benchmark::bdm_train_step_autodiff(&net, 256, device),
         benchmark::bdm_train_step(&net, 2048, device),
+        benchmark::bdm_train_step_autodiff(&net, 2048, device),
         eda_align::benchmark::alignment_step(&net, 256, 16, device),
         eda_critic::benchmark::iql_update(&eda_critic::IqlNetConfig::default(), 256, device),
         eda_critic::benchmark::iql_update_autodiff(&eda_critic::IqlNetConfig::default(), 256, device),

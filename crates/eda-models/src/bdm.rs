@@ -35,9 +35,9 @@ pub struct BdmConfig {
 /// A Bottleneck Diffusion Model.
 #[derive(Module, Debug)]
 pub struct Bdm {
-    inputs: InputBranches,
-    trunk: Trunk,
-    head: Dense,
+    pub(crate) inputs: InputBranches,
+    pub(crate) trunk: Trunk,
+    pub(crate) head: Dense,
     #[module(skip)]
     config: BdmConfig,
 }

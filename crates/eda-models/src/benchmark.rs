@@ -12,7 +12,7 @@ use burn::tensor::{Device, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{standard_normal, Adam, Bdm, BdmConfig, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, NetConfig, NoisedBatch};
+use crate::{standard_normal, Adam, Bdm, BdmConfig, BehaviorModel, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, NetConfig};
 
 /// One measured line of the table.
 #[derive(Debug, Clone)]
@@ -74,46 +74,62 @@ pub fn gemm_rate(m: usize, k: usize, n: usize, device: &Device) -> BenchRow {
     BenchRow { name: format!("f32 GEMM {m}x{k} @ {k}x{n}"), millis, gflop: 2.0 * (m * k * n) as f64 / 1e9, throughput: None }
 }
 
-/// Median ms of one Adam update of `model` on fresh noised batches, `loss` giving the
-/// denoising loss of a batch (with the model's own dropout masks).
-fn time_train_step<M: Module>(
+/// Median ms of one Adam update of `model` by `update` on fresh minibatches of standard-normal
+/// actions (and states).
+fn time_train_step<M>(
     model: M,
     mut adam: Adam,
     net: &NetConfig,
     batch: usize,
     device: &Device,
-    loss: impl Fn(&M, &NoisedBatch, &mut ChaCha8Rng) -> Tensor<1>,
+    update: impl Fn(M, &mut Adam, Tensor<2>, Option<Tensor<2>>, &mut ChaCha8Rng) -> M,
 ) -> f64 {
-    let schedule = Default::default();
     let mut model = Some(model);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     time_median(2, 7, || {
         let m = model.take().unwrap();
         let actions = standard_normal(batch, net.action_dim, &mut rng, device);
         let states = (net.state_dim > 0).then(|| standard_normal(batch, net.state_dim, &mut rng, device));
-        let noised = NoisedBatch::draw(actions, states, &schedule, &mut rng);
-        let value = loss(&m, &noised, &mut rng);
-        model = Some(adam.step(m, value).expect("finite loss").0);
+        model = Some(update(m, &mut adam, actions, states, &mut rng));
     })
 }
 
-/// One BDM update (M4 through the explicit action-gradient, Adam) at `batch`.
+/// One pretraining step of a behavior model, as [`crate::pretrain`] takes it.
+fn training_step<M: BehaviorModel>(model: M, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> M {
+    model.training_step(adam, actions, states, rng).expect("finite loss").0
+}
+
+/// One BDM update (M4 through the explicit action-gradient, Adam) at `batch`, as pretraining
+/// takes it (on Flex, the written-out gradients of [`crate::HostBdm`]).
 pub fn bdm_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
-    bdm_train_step_with(net, batch, Adam::new(3e-4), device)
+    bdm_train_step_with(net, batch, Adam::new(3e-4), device, training_step)
 }
 
 /// [`bdm_train_step`] with burn's unfused Adam ([`Adam::unfused`]), for the A/B row.
 pub fn bdm_train_step_unfused(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
-    let row = bdm_train_step_with(net, batch, Adam::unfused(3e-4), device);
+    let row = bdm_train_step_with(net, batch, Adam::unfused(3e-4), device, training_step);
     BenchRow { name: format!("{}, burn's unfused Adam", row.name), ..row }
 }
 
-fn bdm_train_step_with(net: &NetConfig, batch: usize, adam: Adam, device: &Device) -> BenchRow {
+/// [`bdm_train_step`] with the gradients from burn's autodiff, for the A/B row.
+pub fn bdm_train_step_autodiff(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    let row = bdm_train_step_with(net, batch, Adam::new(3e-4), device, |m: Bdm, adam, actions, states, rng| {
+        let loss = m.training_loss(actions, states, rng);
+        adam.step(m, loss).expect("finite loss").0
+    });
+    BenchRow { name: format!("{}, burn's autodiff", row.name), ..row }
+}
+
+fn bdm_train_step_with(
+    net: &NetConfig,
+    batch: usize,
+    adam: Adam,
+    device: &Device,
+    update: impl Fn(Bdm, &mut Adam, Tensor<2>, Option<Tensor<2>>, &mut ChaCha8Rng) -> Bdm,
+) -> BenchRow {
     let ad = device.clone().autodiff();
     let model = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
-    let millis = time_train_step(model, adam, net, batch, &ad, |m, noised, rng| {
-        m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
-    });
+    let millis = time_train_step(model, adam, net, batch, &ad, update);
     let gflop = 6.0 * (forward_macs(net, 1) + vjp_macs(net)) * batch as f64 / 1e9;
     BenchRow { name: format!("BDM train step, batch {batch}"), millis, gflop, throughput: None }
 }
@@ -122,9 +138,7 @@ fn bdm_train_step_with(net: &NetConfig, batch: usize, adam: Adam, device: &Devic
 pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
     let ad = device.clone().autodiff();
     let model = EpsNet::new(EpsNetConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
-    let millis = time_train_step(model, Adam::new(3e-4), net, batch, &ad, |m, noised, rng| {
-        m.denoising_loss(noised, &m.dropout_masks(batch, rng, &ad))
-    });
+    let millis = time_train_step(model, Adam::new(3e-4), net, batch, &ad, training_step);
     let gflop = 6.0 * forward_macs(net, net.action_dim) * batch as f64 / 1e9;
     BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
 }
@@ -176,7 +190,9 @@ pub fn reference_table(device: &Device) -> Vec<BenchRow> {
         gemm_rate(256, 256, 1024, device),
         bdm_train_step(&net, 256, device),
         bdm_train_step_unfused(&net, 256, device),
+        bdm_train_step_autodiff(&net, 256, device),
         bdm_train_step(&net, 2048, device),
+        bdm_train_step_autodiff(&net, 2048, device),
         eps_net_train_step(&net, 256, device),
         eps_net_train_step(&net, 2048, device),
         bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),

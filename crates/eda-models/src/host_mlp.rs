@@ -18,12 +18,12 @@ use crate::{Dense, Mlp};
 const PARALLEL_THRESHOLD: usize = 192 * 192 * 192;
 
 /// One layer `y = x W + b`, `W` row-major `[d_in, d_out]`.
-struct HostLayer {
-    weight: Vec<f32>,
-    bias: Vec<f32>,
-    d_in: usize,
-    d_out: usize,
-    ids: (ParamId, ParamId),
+pub(crate) struct HostLayer {
+    pub(crate) weight: Vec<f32>,
+    pub(crate) bias: Vec<f32>,
+    pub(crate) d_in: usize,
+    pub(crate) d_out: usize,
+    pub(crate) ids: (ParamId, ParamId),
 }
 
 /// The weights of a ReLU [`Mlp`] (`Dense -> ReLU -> ... -> Dense`), copied to the host.
@@ -48,23 +48,30 @@ impl MlpActivations {
 /// `dst = lhs x rhs` for `[m, k] x [k, n]`, each operand given by its row and column strides,
 /// with the arguments and threads burn-flex uses for a 2-D matmul.
 #[allow(clippy::too_many_arguments)]
-fn product(m: usize, n: usize, k: usize, dst: &mut [f32], lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
+pub(crate) fn product(m: usize, n: usize, k: usize, dst: &mut [f32], lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
+    product_into(m, n, k, dst, false, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
+}
+
+/// [`product`], adding to `dst` when `accumulate` (`dst += lhs x rhs`) instead of overwriting it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn product_into(m: usize, n: usize, k: usize, dst: &mut [f32], accumulate: bool, lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
     assert_eq!(dst.len(), m * n, "product: output size");
+    let last = |rows: usize, cols: usize, rs: isize, cs: isize| if rows * cols == 0 { 0 } else { (rows - 1) * rs as usize + (cols - 1) * cs as usize };
+    assert!(last(m, k, lhs_rs, lhs_cs) < lhs.len().max(1) && last(k, n, rhs_rs, rhs_cs) < rhs.len().max(1), "product: operand strides reach past their slices");
     let parallelism = if m.saturating_mul(n).saturating_mul(k) >= PARALLEL_THRESHOLD { gemm::Parallelism::Rayon(0) } else { gemm::Parallelism::None };
     // SAFETY: the strides describe `lhs` as [m, k] and `rhs` as [k, n] inside their slices (the
-    // callers below pass row-major buffers of exactly those sizes, or their transposes), and
-    // `dst` is a row-major [m, n] buffer of its own.
+    // assertion above), and `dst` is a row-major [m, n] buffer of its own.
     unsafe {
-        gemm::gemm(m, n, k, dst.as_mut_ptr(), 1, n as isize, false, lhs.as_ptr(), lhs_cs, lhs_rs, rhs.as_ptr(), rhs_cs, rhs_rs, 0.0f32, 1.0f32, false, false, false, parallelism);
+        gemm::gemm(m, n, k, dst.as_mut_ptr(), 1, n as isize, accumulate, lhs.as_ptr(), lhs_cs, lhs_rs, rhs.as_ptr(), rhs_cs, rhs_rs, if accumulate { 1.0f32 } else { 0.0f32 }, 1.0f32, false, false, false, parallelism);
     }
 }
 
-fn host_values<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
+pub(crate) fn host_values<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
     tensor.into_data().try_into_vec::<f32>().expect("MLP parameters are f32")
 }
 
 impl HostLayer {
-    fn of(layer: &Dense) -> Self {
+    pub(crate) fn of(layer: &Dense) -> Self {
         let (weight, bias) = layer.params();
         Self { weight: host_values(weight.val()), bias: host_values(bias.val()), d_in: layer.d_in(), d_out: layer.d_out(), ids: (weight.id, bias.id) }
     }

@@ -13,9 +13,9 @@ use crate::time_embedding::TimeEmbedding;
 /// Action, state and time branches.
 #[derive(Module, Debug)]
 pub struct InputBranches {
-    action: Dense,
-    state: Option<Dense>,
-    time: TimeEmbedding,
+    pub(crate) action: Dense,
+    pub(crate) state: Option<Dense>,
+    pub(crate) time: TimeEmbedding,
 }
 
 impl InputBranches {

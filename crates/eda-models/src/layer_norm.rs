@@ -6,10 +6,10 @@ use burn::tensor::{Device, Tensor};
 /// `y = gamma * (x - mean) / sqrt(var + eps) + beta`, statistics over the last axis.
 #[derive(Module, Debug)]
 pub struct LayerNorm {
-    gamma: Param<Tensor<1>>,
-    beta: Param<Tensor<1>>,
+    pub(crate) gamma: Param<Tensor<1>>,
+    pub(crate) beta: Param<Tensor<1>>,
     #[module(skip)]
-    epsilon: f64,
+    pub(crate) epsilon: f64,
 }
 
 /// What the VJP needs from the forward pass.

@@ -18,6 +18,7 @@ use crate::bdm::Bdm;
 use crate::eps_net::EpsNet;
 use crate::gaussian_policy::GaussianPolicy;
 use crate::gmm::Gmm;
+use crate::host_bdm::HostBdm;
 use crate::noising::NoisedBatch;
 use crate::ModelError;
 
@@ -132,12 +133,24 @@ pub trait BehaviorModel: Module {
     fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1>;
     /// |A| and |S| the model was built for.
     fn dims(&self) -> (usize, usize);
+    /// One Adam step on one minibatch, returning the updated model and the loss: by default
+    /// [`training_loss`](Self::training_loss) through autodiff.
+    fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError>
+    where
+        Self: Sized,
+    {
+        let loss = self.training_loss(actions, states, rng);
+        adam.step(self, loss)
+    }
 }
 
-/// Bdm and EpsNet train the same way: a noised batch, their own dropout masks and (M4).
+/// Bdm and EpsNet train the same way: a noised batch, their own dropout masks and (M4). On
+/// the Flex CPU backend the BDM's step forms its gradients without autodiff ([`HostBdm`]: the
+/// same loss and gradients up to float rounding, in about half the time on two cores).
 macro_rules! denoising_model {
-    ($model:ty) => {
+    ($model:ty $(, $host_step:item)?) => {
         impl BehaviorModel for $model {
+            $($host_step)?
             fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1> {
                 let batch = NoisedBatch::draw(actions, states, &self.config().schedule, rng);
                 let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
@@ -150,7 +163,20 @@ macro_rules! denoising_model {
     };
 }
 
-denoising_model!(Bdm);
+denoising_model!(
+    Bdm,
+    fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError> {
+        if actions.device() != Device::flex().autodiff() {
+            let loss = self.training_loss(actions, states, rng);
+            return adam.step(self, loss);
+        }
+        // The same draws, in the same order, as `training_loss`.
+        let batch = NoisedBatch::draw(actions, states, &self.config().schedule, rng);
+        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+        let (loss, grads) = HostBdm::of(&self).denoising_loss_and_gradients(&batch, &masks);
+        adam.apply(self, grads, loss)
+    }
+);
 denoising_model!(EpsNet);
 
 /// The Gaussian and GMM baselines: maximum likelihood.
@@ -201,8 +227,7 @@ pub fn pretrain<M: BehaviorModel + Checkpointable>(
         let tensor = |values: Vec<f32>, width: usize| Tensor::<2>::from_data(TensorData::new(values, [batch_size, width]), device);
         let actions = tensor(gather_rows(data.actions, action_dim, rows), action_dim);
         let states = (state_dim > 0).then(|| tensor(gather_rows(data.states, state_dim, rows), state_dim));
-        let loss = model.training_loss(actions, states, rng);
-        adam.step(model, loss)
+        model.training_step(adam, actions, states, rng)
     };
     run.run(model, ChaCha8Rng::seed_from_u64(seed.wrapping_add(1)), update, on_step)
 }

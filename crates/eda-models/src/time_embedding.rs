@@ -15,9 +15,9 @@ use crate::dense::Dense;
 /// The time branch of the diffusion networks.
 #[derive(Module, Debug)]
 pub struct TimeEmbedding {
-    frequencies: Param<Tensor<2>>,
-    first: Dense,
-    second: Dense,
+    pub(crate) frequencies: Param<Tensor<2>>,
+    pub(crate) first: Dense,
+    pub(crate) second: Dense,
 }
 
 impl TimeEmbedding {

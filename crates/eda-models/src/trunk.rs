@@ -16,16 +16,16 @@ use crate::net_config::NetConfig;
 /// One residual block `x + down(SiLU(up(LayerNorm(Dropout(x)))))`.
 #[derive(Module, Debug)]
 pub struct ResidualBlock {
-    norm: Option<LayerNorm>,
-    up: Dense,
-    down: Dense,
+    pub(crate) norm: Option<LayerNorm>,
+    pub(crate) up: Dense,
+    pub(crate) down: Dense,
 }
 
 /// The trunk: an input layer, residual blocks, and a final SiLU.
 #[derive(Module, Debug)]
 pub struct Trunk {
-    input: Dense,
-    blocks: Vec<ResidualBlock>,
+    pub(crate) input: Dense,
+    pub(crate) blocks: Vec<ResidualBlock>,
 }
 
 /// Per-block state the VJP needs.

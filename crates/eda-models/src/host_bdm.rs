@@ -1,0 +1,626 @@
+//! The BDM's denoising loss (M4) and its parameter gradients, written out on host buffers: the
+//! forward pass, the explicit action-gradient (the VJP of [`Bdm::energy_and_gradient`]), then
+//! the backward pass through both. This is what burn's autodiff does with the same graph, as
+//! one program (issue 26): no tensor per op, the element-wise work fused and spread over the
+//! rayon pool by rows (burn-flex runs an element-wise op on one thread below 256k elements,
+//! which left the second core idle between products), and each product a `gemm` call.
+//!
+//! The numbers agree with autodiff's to float rounding, not bit for bit: the sums run in
+//! another order (tested against autodiff in this file).
+
+use burn::module::ParamId;
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
+use rayon::prelude::*;
+
+use crate::bdm::Bdm;
+use crate::host_mlp::{host_values, product, product_into, HostLayer};
+use crate::noising::NoisedBatch;
+
+/// Rows per rayon task in the element-wise passes (256-row batches split into 16 tasks).
+const ROWS_PER_TASK: usize = 16;
+
+struct HostNorm {
+    gamma: Vec<f32>,
+    beta: Vec<f32>,
+    ids: (ParamId, ParamId),
+}
+
+struct HostBlock {
+    norm: Option<HostNorm>,
+    up: HostLayer,
+    down: HostLayer,
+}
+
+/// A [`Bdm`]'s weights, copied to the host.
+pub struct HostBdm {
+    action: HostLayer,
+    state: Option<HostLayer>,
+    frequencies: Vec<f32>,
+    time_first: HostLayer,
+    time_second: HostLayer,
+    input: HostLayer,
+    blocks: Vec<HostBlock>,
+    /// The head's weight column `[hidden]` (its bias never reaches the loss).
+    head: Vec<f32>,
+    head_id: ParamId,
+    epsilon: f32,
+}
+
+/// What the forward pass of one residual block keeps.
+struct BlockTape {
+    /// The dropout mask (ones without dropout).
+    mask: Vec<f32>,
+    /// LayerNorm's `xhat` and per-row `1 / std` (empty without LayerNorm).
+    xhat: Vec<f32>,
+    inv_std: Vec<f32>,
+    /// The up-projection's input (LayerNorm's output, or the masked `x`).
+    n: Vec<f32>,
+    u: Vec<f32>,
+    sigmoid_u: Vec<f32>,
+    h: Vec<f32>,
+}
+
+/// What the explicit action-gradient of one block keeps.
+struct BlockVjp {
+    /// `k = p_{i+1} D^T`, `gu = k silu'(u)`, `gn = gu U^T`.
+    k: Vec<f32>,
+    gu: Vec<f32>,
+    gn: Vec<f32>,
+    /// LayerNorm's VJP: `v = gh - mean(gh) - xhat mean(gh xhat)` and that last mean, per row.
+    v: Vec<f32>,
+    mean_gh_xhat: Vec<f32>,
+}
+
+/// What the adjoint of the action-gradient hands to the backward pass of one block.
+struct BlockAdjoint {
+    u_bar: Vec<f32>,
+    xhat_bar: Vec<f32>,
+    inv_std_bar: Vec<f32>,
+    grad_up: Vec<f32>,
+    grad_down: Vec<f32>,
+    grad_gamma: Vec<f32>,
+}
+
+fn sigmoid(z: f32) -> f32 {
+    1.0 / (1.0 + (-z).exp())
+}
+
+/// `silu'(z)` from `s = sigmoid(z)`.
+fn silu_first(z: f32, s: f32) -> f32 {
+    s * (1.0 + z * (1.0 - s))
+}
+
+/// `silu''(z) = s (1 - s) (2 + z (1 - 2 s))` from `s = sigmoid(z)`.
+fn silu_second(z: f32, s: f32) -> f32 {
+    s * (1.0 - s) * (2.0 + z * (1.0 - 2.0 * s))
+}
+
+/// `lhs [m, k] x rhs [k, n]`, an operand flagged `_t` being stored transposed (row-major
+/// `[k, m]` or `[n, k]`).
+fn matmul(m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) -> Vec<f32> {
+    let mut dst = vec![0.0f32; m * n];
+    matmul_into(&mut dst, false, m, n, k, lhs, lhs_t, rhs, rhs_t);
+    dst
+}
+
+#[allow(clippy::too_many_arguments)]
+fn matmul_into(dst: &mut [f32], accumulate: bool, m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) {
+    let (lhs_rs, lhs_cs) = if lhs_t { (1, m as isize) } else { (k as isize, 1) };
+    let (rhs_rs, rhs_cs) = if rhs_t { (1, k as isize) } else { (n as isize, 1) };
+    if accumulate {
+        product_into(m, n, k, dst, true, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
+    } else {
+        product(m, n, k, dst, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
+    }
+}
+
+/// Runs `f(row, out_row)` over the `width`-wide rows of `out`, spread over the rayon pool.
+fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
+    out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| f(b, row));
+}
+
+/// The sum of the rows of `x` (`width` wide).
+fn column_sums(x: &[f32], width: usize) -> Vec<f32> {
+    let mut sums = vec![0.0f32; width];
+    for row in x.chunks_exact(width) {
+        for (acc, v) in sums.iter_mut().zip(row) {
+            *acc += v;
+        }
+    }
+    sums
+}
+
+/// The sum over rows of `x * y`, element by element.
+fn column_dot(x: &[f32], y: &[f32], width: usize) -> Vec<f32> {
+    let mut sums = vec![0.0f32; width];
+    for (xr, yr) in x.chunks_exact(width).zip(y.chunks_exact(width)) {
+        for ((acc, a), b) in sums.iter_mut().zip(xr).zip(yr) {
+            *acc += a * b;
+        }
+    }
+    sums
+}
+
+/// Columns `cols` of a `width`-wide row-major matrix, as a matrix of their own.
+fn columns(x: &[f32], width: usize, cols: core::ops::Range<usize>) -> Vec<f32> {
+    x.chunks_exact(width).flat_map(|row| row[cols.clone()].iter().copied()).collect()
+}
+
+fn mean(x: &[f32]) -> f32 {
+    x.iter().sum::<f32>() / x.len() as f32
+}
+
+fn mean_product(x: &[f32], y: &[f32]) -> f32 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum::<f32>() / x.len() as f32
+}
+
+impl HostLayer {
+    /// `x W + b` for `rows` rows of `x`.
+    fn affine(&self, x: &[f32], rows: usize) -> Vec<f32> {
+        let mut y = matmul(rows, self.d_out, self.d_in, x, false, &self.weight, false);
+        each_row(&mut y, self.d_out, |_, row| row.iter_mut().zip(&self.bias).for_each(|(y, b)| *y += b));
+        y
+    }
+}
+
+fn register<const D: usize>(grads: &mut GradientsParams, id: ParamId, values: Vec<f32>, shape: [usize; D]) {
+    grads.register(id, Tensor::<D>::from_data(TensorData::new(values, shape), &Device::flex()));
+}
+
+impl HostBdm {
+    /// A copy of `bdm`'s current weights.
+    pub fn of(bdm: &Bdm) -> Self {
+        let branches = &bdm.inputs;
+        let blocks = bdm
+            .trunk
+            .blocks
+            .iter()
+            .map(|block| HostBlock {
+                norm: block.norm.as_ref().map(|norm| HostNorm {
+                    gamma: host_values(norm.gamma.val()),
+                    beta: host_values(norm.beta.val()),
+                    ids: (norm.gamma.id, norm.beta.id),
+                }),
+                up: HostLayer::of(&block.up),
+                down: HostLayer::of(&block.down),
+            })
+            .collect();
+        let (head_weight, _) = bdm.head.params();
+        Self {
+            action: HostLayer::of(&branches.action),
+            state: branches.state.as_ref().map(HostLayer::of),
+            frequencies: host_values(branches.time.frequencies.val()),
+            time_first: HostLayer::of(&branches.time.first),
+            time_second: HostLayer::of(&branches.time.second),
+            input: HostLayer::of(&bdm.trunk.input),
+            blocks,
+            head: host_values(head_weight.val()),
+            head_id: head_weight.id,
+            epsilon: bdm.config().net.layer_norm_eps as f32,
+        }
+    }
+
+    /// (M4) The denoising loss of `batch` with dropout `masks` (as [`Bdm::denoising_loss`]), and
+    /// its gradient with respect to every parameter that reaches it, registered on the Flex
+    /// device under the parameters' ids (for [`crate::Adam::apply`]).
+    pub fn denoising_loss_and_gradients(&self, batch: &NoisedBatch, masks: &[Option<Tensor<2>>]) -> (f64, GradientsParams) {
+        let rows = batch.noised.dims()[0];
+        let noised = host_values(batch.noised.clone());
+        let states = batch.states.clone().map(host_values);
+        let times = host_values(batch.t.clone());
+        let sigma = host_values(batch.sigma.clone());
+        let eps = host_values(batch.eps.clone());
+        let ones = || vec![1.0f32; rows * self.input.d_out];
+        let masks: Vec<Vec<f32>> = (0..self.blocks.len()).map(|i| masks.get(i).cloned().flatten().map_or_else(ones, host_values)).collect();
+        // On a thread of the rayon pool (the caller's already, inside a run's worker pool): each
+        // parallel pass below then starts from a worker, instead of handing work over from
+        // outside the pool and sleeping until it is done, dozens of times a step.
+        rayon::scope(|_| self.loss_and_gradients(rows, &noised, states.as_deref(), &times, &sigma, &eps, &masks))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn loss_and_gradients(
+        &self,
+        rows: usize,
+        noised: &[f32],
+        states: Option<&[f32]>,
+        times: &[f32],
+        sigma: &[f32],
+        eps: &[f32],
+        masks: &[Vec<f32>],
+    ) -> (f64, GradientsParams) {
+        let action_dim = self.action.d_in;
+        let action_width = self.action.d_out;
+        let hidden = self.input.d_out;
+        let inner = self.blocks.first().map_or(0, |b| b.up.d_out);
+        let features = self.frequencies.len();
+        let time_width = 2 * features;
+
+        // The forward pass: input branches `[Linear(a), Linear(s), time(t)]`, then the trunk.
+        let za = self.action.affine(noised, rows);
+        let zs = match (&self.state, states) {
+            (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
+            (None, _) => None,
+            (Some(_), None) => panic!("this model has a state branch: pass states"),
+        };
+        let state_width = zs.as_ref().map_or(0, |_| self.state.as_ref().map_or(0, |l| l.d_out));
+        let two_pi = (2.0 * core::f64::consts::PI) as f32;
+        let mut fourier = vec![0.0f32; rows * time_width];
+        each_row(&mut fourier, time_width, |b, row| {
+            for (j, w) in self.frequencies.iter().enumerate() {
+                let phase = times[b] * w * two_pi;
+                row[j] = phase.sin();
+                row[features + j] = phase.cos();
+            }
+        });
+        let y1 = self.time_first.affine(&fourier, rows);
+        let sigmoid_y1: Vec<f32> = y1.iter().map(|&z| sigmoid(z)).collect();
+        let h1: Vec<f32> = y1.iter().zip(&sigmoid_y1).map(|(z, s)| z * s).collect();
+        let te = self.time_second.affine(&h1, rows);
+        let mut x0 = vec![0.0f32; rows * hidden];
+        each_row(&mut x0, hidden, |b, row| {
+            row[..action_width].copy_from_slice(&za[b * action_width..(b + 1) * action_width]);
+            if let Some(zs) = &zs {
+                row[action_width..action_width + state_width].copy_from_slice(&zs[b * state_width..(b + 1) * state_width]);
+            }
+            row[action_width + state_width..].copy_from_slice(&te[b * time_width..(b + 1) * time_width]);
+        });
+        let mut x = self.input.affine(&x0, rows);
+        let mut tapes = Vec::with_capacity(self.blocks.len());
+        for (block, mask) in self.blocks.iter().zip(masks) {
+            let mut d = x.clone();
+            d.par_iter_mut().zip(mask.par_iter()).with_min_len(ROWS_PER_TASK * hidden).for_each(|(d, m)| *d *= m);
+            let (xhat, inv_std, n) = match &block.norm {
+                Some(norm) => self.norm_forward(norm, &d, rows, hidden),
+                None => (Vec::new(), Vec::new(), d),
+            };
+            let mut u = block.up.affine(&n, rows);
+            let mut sigmoid_u = vec![0.0f32; u.len()];
+            let mut h = vec![0.0f32; u.len()];
+            u.par_chunks_mut(inner)
+                .zip(sigmoid_u.par_chunks_mut(inner))
+                .zip(h.par_chunks_mut(inner))
+                .with_min_len(ROWS_PER_TASK)
+                .for_each(|((u, s), h)| {
+                    for j in 0..u.len() {
+                        s[j] = sigmoid(u[j]);
+                        h[j] = u[j] * s[j];
+                    }
+                });
+            let mut next = matmul(rows, hidden, inner, &h, false, &block.down.weight, false);
+            each_row(&mut next, hidden, |b, row| {
+                let x = &x[b * hidden..(b + 1) * hidden];
+                for j in 0..hidden {
+                    row[j] += x[j] + block.down.bias[j];
+                }
+            });
+            x = next;
+            tapes.push(BlockTape { mask: mask.clone(), xhat, inv_std, n, u, sigmoid_u, h });
+        }
+        let sigmoid_x: Vec<f32> = x.par_iter().with_min_len(ROWS_PER_TASK * hidden).map(|&z| sigmoid(z)).collect();
+
+        // The explicit action-gradient (the VJP of `Bdm::energy_and_gradient`): `p_i = df/dx_i`.
+        let mut p_last = vec![0.0f32; rows * hidden];
+        each_row(&mut p_last, hidden, |b, row| {
+            for j in 0..hidden {
+                let i = b * hidden + j;
+                row[j] = silu_first(x[i], sigmoid_x[i]) * self.head[j];
+            }
+        });
+        let mut ps = vec![p_last];
+        let mut vjps = Vec::with_capacity(self.blocks.len());
+        for (block, tape) in self.blocks.iter().zip(&tapes).rev() {
+            let p_next = ps.last().expect("p of the block above");
+            let k = matmul(rows, inner, hidden, p_next, false, &block.down.weight, true);
+            let mut gu = vec![0.0f32; k.len()];
+            each_row(&mut gu, inner, |b, row| {
+                for j in 0..inner {
+                    let i = b * inner + j;
+                    row[j] = k[i] * silu_first(tape.u[i], tape.sigmoid_u[i]);
+                }
+            });
+            let gn = matmul(rows, hidden, inner, &gu, false, &block.up.weight, true);
+            let mut p = p_next.clone();
+            let mut v = Vec::new();
+            let mut mean_gh_xhat = Vec::new();
+            match &block.norm {
+                Some(norm) => {
+                    v = vec![0.0f32; rows * hidden];
+                    mean_gh_xhat = vec![0.0f32; rows];
+                    p.par_chunks_mut(hidden)
+                        .zip(v.par_chunks_mut(hidden))
+                        .zip(mean_gh_xhat.par_iter_mut())
+                        .enumerate()
+                        .with_min_len(ROWS_PER_TASK)
+                        .for_each(|(b, ((p, v), c2))| {
+                            let at = b * hidden..(b + 1) * hidden;
+                            let (gn, xhat, mask) = (&gn[at.clone()], &tape.xhat[at.clone()], &tape.mask[at]);
+                            for j in 0..hidden {
+                                v[j] = gn[j] * norm.gamma[j];
+                            }
+                            let c1 = mean(v);
+                            *c2 = mean_product(v, xhat);
+                            let r = tape.inv_std[b];
+                            for j in 0..hidden {
+                                v[j] = v[j] - c1 - xhat[j] * *c2;
+                                p[j] += mask[j] * r * v[j];
+                            }
+                        });
+                }
+                None => each_row(&mut p, hidden, |b, row| {
+                    for j in 0..hidden {
+                        let i = b * hidden + j;
+                        row[j] += tape.mask[i] * gn[i];
+                    }
+                }),
+            }
+            ps.push(p);
+            vjps.push(BlockVjp { k, gu, gn, v, mean_gh_xhat });
+        }
+        ps.reverse();
+        vjps.reverse();
+        let input_action_rows = &self.input.weight[..action_width * hidden];
+        let g_x0a = matmul(rows, action_width, hidden, &ps[0], false, input_action_rows, true);
+        let g_a = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+
+        // (M4) with `eps_theta = -sigma df/da`; `g_a_bar` is the loss's gradient at `df/da`.
+        let mut loss = 0.0f64;
+        let mut g_a_bar = vec![0.0f32; rows * action_dim];
+        for b in 0..rows {
+            for j in 0..action_dim {
+                let i = b * action_dim + j;
+                let residual = -sigma[b] * g_a[i] - eps[i];
+                loss += (residual as f64).powi(2);
+                g_a_bar[i] = 2.0 / rows as f32 * residual * -sigma[b];
+            }
+        }
+        let loss = loss / rows as f64;
+
+        // The adjoint of the action-gradient, from the action branch up to the head.
+        let mut grad_action = matmul(action_dim, action_width, rows, &g_a_bar, true, &g_x0a, false);
+        let g_x0a_bar = matmul(rows, action_width, action_dim, &g_a_bar, false, &self.action.weight, false);
+        let mut grad_input = vec![0.0f32; hidden * hidden];
+        matmul_into(&mut grad_input[..action_width * hidden], false, action_width, hidden, rows, &g_x0a_bar, true, &ps[0], false);
+        let mut p_bar = matmul(rows, hidden, action_width, &g_x0a_bar, false, input_action_rows, false);
+        let mut adjoints = Vec::with_capacity(self.blocks.len());
+        for (i, (block, (tape, vjp))) in self.blocks.iter().zip(tapes.iter().zip(&vjps)).enumerate() {
+            let mut gn_bar = vec![0.0f32; rows * hidden];
+            let mut xhat_bar = Vec::new();
+            let mut inv_std_bar = Vec::new();
+            let mut grad_gamma = Vec::new();
+            match &block.norm {
+                Some(norm) => {
+                    xhat_bar = vec![0.0f32; rows * hidden];
+                    inv_std_bar = vec![0.0f32; rows];
+                    let mut gh_bar = vec![0.0f32; rows * hidden];
+                    gn_bar
+                        .par_chunks_mut(hidden)
+                        .zip(gh_bar.par_chunks_mut(hidden))
+                        .zip(xhat_bar.par_chunks_mut(hidden))
+                        .zip(inv_std_bar.par_iter_mut())
+                        .enumerate()
+                        .with_min_len(ROWS_PER_TASK)
+                        .for_each(|(b, (((gn_bar, gh_bar), xhat_bar), r_bar))| {
+                            let at = b * hidden..(b + 1) * hidden;
+                            let (xhat, v, gn) = (&tape.xhat[at.clone()], &vjp.v[at.clone()], &vjp.gn[at.clone()]);
+                            let r = tape.inv_std[b];
+                            // gd = r v with gd_bar = mask p_bar; v_bar = r gd_bar goes to gh_bar first.
+                            let (mask, p_bar) = (&tape.mask[at.clone()], &p_bar[at]);
+                            let v_bar = &mut *gh_bar;
+                            for j in 0..hidden {
+                                v_bar[j] = r * mask[j] * p_bar[j];
+                            }
+                            *r_bar = mean_product(v_bar, v) * hidden as f32 / r;
+                            let mean_v_bar = mean(v_bar);
+                            let mean_v_bar_xhat = mean_product(v_bar, xhat);
+                            let c2 = vjp.mean_gh_xhat[b];
+                            for j in 0..hidden {
+                                xhat_bar[j] = -c2 * v_bar[j] - gn[j] * norm.gamma[j] * mean_v_bar_xhat;
+                                v_bar[j] = v_bar[j] - mean_v_bar - xhat[j] * mean_v_bar_xhat;
+                                gn_bar[j] = v_bar[j] * norm.gamma[j];
+                            }
+                        });
+                    grad_gamma = column_dot(&gh_bar, &vjp.gn, hidden);
+                }
+                None => each_row(&mut gn_bar, hidden, |b, row| {
+                    for j in 0..hidden {
+                        let i = b * hidden + j;
+                        row[j] = tape.mask[i] * p_bar[i];
+                    }
+                }),
+            }
+            let gu_bar = matmul(rows, inner, hidden, &gn_bar, false, &block.up.weight, false);
+            let grad_up = matmul(hidden, inner, rows, &gn_bar, true, &vjp.gu, false);
+            let mut k_bar = vec![0.0f32; rows * inner];
+            let mut u_bar = vec![0.0f32; rows * inner];
+            k_bar.par_chunks_mut(inner).zip(u_bar.par_chunks_mut(inner)).enumerate().with_min_len(ROWS_PER_TASK).for_each(|(b, (k_bar, u_bar))| {
+                for j in 0..inner {
+                    let i = b * inner + j;
+                    let (z, s) = (tape.u[i], tape.sigmoid_u[i]);
+                    k_bar[j] = gu_bar[i] * silu_first(z, s);
+                    u_bar[j] = gu_bar[i] * vjp.k[i] * silu_second(z, s);
+                }
+            });
+            // p_{i+1} = ... feeds both p_i (identity) and k = p_{i+1} D^T.
+            matmul_into(&mut p_bar, true, rows, hidden, inner, &k_bar, false, &block.down.weight, false);
+            let grad_down = matmul(inner, hidden, rows, &k_bar, true, &ps[i + 1], false);
+            adjoints.push(BlockAdjoint { u_bar, xhat_bar, inv_std_bar, grad_up, grad_down, grad_gamma });
+        }
+        let grad_head = column_dot(&p_bar, &x.iter().zip(&sigmoid_x).map(|(&z, &s)| silu_first(z, s)).collect::<Vec<_>>(), hidden);
+        let mut x_bar = vec![0.0f32; rows * hidden];
+        each_row(&mut x_bar, hidden, |b, row| {
+            for j in 0..hidden {
+                let i = b * hidden + j;
+                row[j] = p_bar[i] * self.head[j] * silu_second(x[i], sigmoid_x[i]);
+            }
+        });
+
+        // The backward pass through the forward pass, seeded by the adjoint above.
+        let mut grads = GradientsParams::new();
+        for (block, (tape, adjoint)) in self.blocks.iter().zip(tapes.iter().zip(adjoints)).rev() {
+            let BlockAdjoint { mut u_bar, xhat_bar, inv_std_bar, mut grad_up, mut grad_down, mut grad_gamma } = adjoint;
+            matmul_into(&mut grad_down, true, inner, hidden, rows, &tape.h, true, &x_bar, false);
+            let grad_down_bias = column_sums(&x_bar, hidden);
+            let h_bar = matmul(rows, inner, hidden, &x_bar, false, &block.down.weight, true);
+            each_row(&mut u_bar, inner, |b, row| {
+                for j in 0..inner {
+                    let i = b * inner + j;
+                    row[j] += h_bar[i] * silu_first(tape.u[i], tape.sigmoid_u[i]);
+                }
+            });
+            matmul_into(&mut grad_up, true, hidden, inner, rows, &tape.n, true, &u_bar, false);
+            let grad_up_bias = column_sums(&u_bar, inner);
+            let n_bar = matmul(rows, hidden, inner, &u_bar, false, &block.up.weight, true);
+            let d_bar = match &block.norm {
+                Some(norm) => {
+                    column_dot(&n_bar, &tape.xhat, hidden).iter().zip(grad_gamma.iter_mut()).for_each(|(g, acc)| *acc += g);
+                    register(&mut grads, norm.ids.0, grad_gamma, [hidden]);
+                    register(&mut grads, norm.ids.1, column_sums(&n_bar, hidden), [hidden]);
+                    let mut d_bar = vec![0.0f32; rows * hidden];
+                    each_row(&mut d_bar, hidden, |b, row| {
+                        let at = b * hidden..(b + 1) * hidden;
+                        let (xhat, xhat_bar, n_bar) = (&tape.xhat[at.clone()], &xhat_bar[at.clone()], &n_bar[at]);
+                        // The whole of xhat_bar first, in the output row.
+                        for j in 0..hidden {
+                            row[j] = xhat_bar[j] + n_bar[j] * norm.gamma[j];
+                        }
+                        let (m1, m2) = (mean(row), mean_product(row, xhat));
+                        let r = tape.inv_std[b];
+                        // r = (var + eps)^(-1/2) is also read by the action-gradient: dr/dd = -r^2 xhat / H.
+                        let through_r = inv_std_bar[b] * r * r / hidden as f32;
+                        for j in 0..hidden {
+                            row[j] = r * (row[j] - m1 - xhat[j] * m2) - through_r * xhat[j];
+                        }
+                    });
+                    d_bar
+                }
+                None => n_bar,
+            };
+            each_row(&mut x_bar, hidden, |b, row| {
+                for j in 0..hidden {
+                    let i = b * hidden + j;
+                    row[j] += tape.mask[i] * d_bar[i];
+                }
+            });
+            register(&mut grads, block.up.ids.0, grad_up, [hidden, inner]);
+            register(&mut grads, block.up.ids.1, grad_up_bias, [inner]);
+            register(&mut grads, block.down.ids.0, grad_down, [inner, hidden]);
+            register(&mut grads, block.down.ids.1, grad_down_bias, [hidden]);
+        }
+        register(&mut grads, self.head_id, grad_head, [hidden, 1]);
+        matmul_into(&mut grad_input, true, hidden, hidden, rows, &x0, true, &x_bar, false);
+        register(&mut grads, self.input.ids.0, grad_input, [hidden, hidden]);
+        register(&mut grads, self.input.ids.1, column_sums(&x_bar, hidden), [hidden]);
+        let x0_bar = matmul(rows, hidden, hidden, &x_bar, false, &self.input.weight, true);
+
+        // The input branches.
+        let za_bar = columns(&x0_bar, hidden, 0..action_width);
+        matmul_into(&mut grad_action, true, action_dim, action_width, rows, noised, true, &za_bar, false);
+        register(&mut grads, self.action.ids.0, grad_action, [action_dim, action_width]);
+        register(&mut grads, self.action.ids.1, column_sums(&za_bar, action_width), [action_width]);
+        if let (Some(layer), Some(s)) = (&self.state, states) {
+            let zs_bar = columns(&x0_bar, hidden, action_width..action_width + state_width);
+            register(&mut grads, layer.ids.0, matmul(layer.d_in, state_width, rows, s, true, &zs_bar, false), [layer.d_in, state_width]);
+            register(&mut grads, layer.ids.1, column_sums(&zs_bar, state_width), [state_width]);
+        }
+        let te_bar = columns(&x0_bar, hidden, action_width + state_width..hidden);
+        let second = &self.time_second;
+        register(&mut grads, second.ids.0, matmul(time_width, time_width, rows, &h1, true, &te_bar, false), [time_width, time_width]);
+        register(&mut grads, second.ids.1, column_sums(&te_bar, time_width), [time_width]);
+        let h1_bar = matmul(rows, time_width, time_width, &te_bar, false, &second.weight, true);
+        let y1_bar: Vec<f32> = h1_bar.iter().zip(y1.iter().zip(&sigmoid_y1)).map(|(g, (&z, &s))| g * silu_first(z, s)).collect();
+        let first = &self.time_first;
+        register(&mut grads, first.ids.0, matmul(time_width, time_width, rows, &fourier, true, &y1_bar, false), [time_width, time_width]);
+        register(&mut grads, first.ids.1, column_sums(&y1_bar, time_width), [time_width]);
+        (loss, grads)
+    }
+
+    /// LayerNorm's forward pass by rows: `xhat`, `1 / std` per row, and `gamma xhat + beta`.
+    fn norm_forward(&self, norm: &HostNorm, d: &[f32], rows: usize, hidden: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let mut xhat = vec![0.0f32; rows * hidden];
+        let mut inv_std = vec![0.0f32; rows];
+        let mut n = vec![0.0f32; rows * hidden];
+        xhat.par_chunks_mut(hidden)
+            .zip(n.par_chunks_mut(hidden))
+            .zip(inv_std.par_iter_mut())
+            .enumerate()
+            .with_min_len(ROWS_PER_TASK)
+            .for_each(|(b, ((xhat, n), r))| {
+                let d = &d[b * hidden..(b + 1) * hidden];
+                let mu = mean(d);
+                let var = d.iter().map(|v| (v - mu) * (v - mu)).sum::<f32>() / hidden as f32;
+                *r = 1.0 / (var + self.epsilon).sqrt();
+                for j in 0..hidden {
+                    xhat[j] = (d[j] - mu) * *r;
+                    n[j] = norm.gamma[j] * xhat[j] + norm.beta[j];
+                }
+            });
+        (xhat, inv_std, n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{standard_normal, BdmConfig, NetConfig};
+    use burn::module::{Module, ModuleVisitor, Param};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// Compares each parameter's written-out gradient with autodiff's, relative to the largest
+    /// entry of autodiff's, and counts the parameters with a gradient in either.
+    struct Compare<'a> {
+        autodiff: &'a GradientsParams,
+        host: &'a GradientsParams,
+        worst: f64,
+        with_gradient: (usize, usize),
+    }
+
+    impl ModuleVisitor for Compare<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let reference = self.autodiff.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
+            let written = self.host.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
+            self.with_gradient.0 += reference.is_some() as usize;
+            self.with_gradient.1 += written.is_some() as usize;
+            if let (Some(reference), Some(written)) = (reference, written) {
+                let scale = reference.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-12);
+                let error = reference.iter().zip(&written).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+                assert_eq!(reference.len(), written.len(), "gradient size");
+                self.worst = self.worst.max((error / scale) as f64);
+            }
+        }
+    }
+
+    fn check(net: NetConfig, rows: usize, seed: u64) {
+        let device = Device::flex().autodiff();
+        let bdm = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, seed, &device).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let actions = standard_normal(rows, net.action_dim, &mut rng, &device);
+        let states = (net.state_dim > 0).then(|| standard_normal(rows, net.state_dim, &mut rng, &device));
+        let batch = NoisedBatch::draw(actions, states, &bdm.config().schedule, &mut rng);
+        let masks = bdm.dropout_masks(rows, &mut rng, &device);
+
+        let loss = bdm.denoising_loss(&batch, &masks);
+        let reference_loss = loss.clone().into_scalar::<f64>();
+        let autodiff = GradientsParams::from_grads(loss.backward(), &bdm);
+        let (host_loss, host) = HostBdm::of(&bdm).denoising_loss_and_gradients(&batch, &masks);
+
+        assert!((host_loss - reference_loss).abs() <= 1e-5 * reference_loss.abs(), "loss {host_loss} against autodiff's {reference_loss}");
+        let mut compare = Compare { autodiff: &autodiff, host: &host, worst: 0.0, with_gradient: (0, 0) };
+        bdm.visit(&mut compare);
+        assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient");
+        assert!(compare.worst < 2e-5, "largest relative gradient error {:.2e} ({net:?})", compare.worst);
+    }
+
+    #[test]
+    fn the_written_out_gradients_are_autodiffs() {
+        let small = NetConfig { action_dim: 3, state_dim: 5, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, ..Default::default() };
+        // With LayerNorm and dropout (the pretraining case), without either, and state-free.
+        check(small.clone(), 37, 1);
+        check(NetConfig { layer_norm: false, dropout: 0.0, ..small.clone() }, 37, 2);
+        check(NetConfig { state_dim: 0, state_width: 0, action_width: 14, ..small }, 20, 3);
+        // The reference sizes, with products on the rayon pool.
+        check(NetConfig::default(), 64, 4);
+    }
+}
