@@ -11,7 +11,8 @@ use std::borrow::Cow;
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, EpochSampler};
-use eda_models::{soft_update, standard_normal, Adam, Bdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
+use burn::optim::GradientsParams;
+use eda_models::{in_pool, soft_update, standard_normal, Adam, Bdm, HostBdm, LearningRateDecay, NoisedBatch, TrainingCheckpoint, T_MIN};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -273,15 +274,63 @@ impl Aligner {
     /// `loss(logits, values)`, plus `anchor * E || x0_pi - x0_mu ||^2` (R1) when the anchor
     /// is on. The anchored form takes f and its action-gradient from one pass per model.
     fn objective(&self, batch: &CandidateBatch, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Tensor<1> {
-        if self.config.anchor == 0.0 {
-            return loss(self.logits(batch), batch.values.clone());
-        }
-        let [b, k] = batch.values.dims();
         let n = &batch.noised;
+        if self.config.anchor == 0.0 {
+            let energy = |model: &Bdm| model.energy(n.noised.clone(), n.states.clone(), n.t.clone());
+            return self.objective_from(energy(self.policy()), energy(&self.behavior), None, batch, loss);
+        }
         let (f_pi, grad_pi) = self.policy().energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
         let (f_mu, grad_mu) = self.behavior.energy_and_gradient(n.noised.clone(), n.states.clone(), n.t.clone(), &[]);
+        self.objective_from(f_pi, f_mu, Some((grad_pi, grad_mu)), batch, loss)
+    }
+
+    /// The objective from both models' energies `[B K, 1]` and, for the anchor, their
+    /// action-gradients `[B K, |A|]`; `mu`'s are held fixed.
+    fn objective_from(&self, f_pi: Tensor<2>, f_mu: Tensor<2>, gradients: Option<(Tensor<2>, Tensor<2>)>, batch: &CandidateBatch, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Tensor<1> {
+        let [b, k] = batch.values.dims();
         let logits = implicit_logits(f_pi.reshape([b, k]), f_mu.reshape([b, k]).detach(), self.config.beta);
-        loss(logits, batch.values.clone()) + score_anchor(grad_pi, grad_mu.detach(), n.sigma.clone()) * self.config.anchor
+        let value = loss(logits, batch.values.clone());
+        match gradients {
+            Some((grad_pi, grad_mu)) => value + score_anchor(grad_pi, grad_mu.detach(), batch.noised.sigma.clone()) * self.config.anchor,
+            None => value,
+        }
+    }
+
+    /// The objective's value and `pi`'s parameter gradients with both networks on the host
+    /// ([`HostBdm`], the Flex backend's path: issue 26). The objective itself is
+    /// [`objective_from`](Self::objective_from) on leaf tensors holding the energies (and
+    /// action-gradients), so autodiff differentiates only the loss, and the host backward pass
+    /// takes it from there.
+    fn host_objective(&self, batch: &CandidateBatch, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> (f64, GradientsParams) {
+        let n = &batch.noised;
+        let host = |t: Tensor<2>| t.into_data().try_into_vec::<f32>().expect("f32 tensors");
+        let rows = n.noised.dims()[0];
+        let action_dim = n.noised.dims()[1];
+        let net = &self.behavior.config().net;
+        let (noised, states, times) = (host(n.noised.clone()), n.states.clone().map(host), host(n.t.clone()));
+        let no_dropout = || vec![vec![1.0f32; rows * net.hidden]; net.blocks];
+        let (pi, mu) = (HostBdm::of(self.policy()), HostBdm::of(&self.behavior));
+        let anchored = self.config.anchor != 0.0;
+        let (forward_pi, forward_mu, gradients) = in_pool(|| {
+            let forward_pi = pi.forward(rows, noised.clone(), states.clone(), &times, no_dropout());
+            let forward_mu = mu.forward(rows, noised, states, &times, no_dropout());
+            let gradients = anchored.then(|| (pi.action_gradient(&forward_pi), mu.action_gradient(&forward_mu)));
+            (forward_pi, forward_mu, gradients)
+        });
+
+        let device = n.noised.device();
+        let tensor = |values: &[f32], width: usize| Tensor::<2>::from_data(TensorData::new(values.to_vec(), [rows, width]), &device);
+        let f_pi = tensor(forward_pi.energy(), 1).require_grad();
+        let grad_pi = gradients.as_ref().map(|(g, _)| tensor(g.gradient(), action_dim).require_grad());
+        let leaves = gradients.as_ref().zip(grad_pi.clone()).map(|((_, g_mu), g_pi)| (g_pi, tensor(g_mu.gradient(), action_dim)));
+        let value = self.objective_from(f_pi.clone(), tensor(forward_mu.energy(), 1), leaves, batch, loss);
+        let loss_value = value.clone().into_scalar::<f64>();
+        let graph = value.backward();
+        let bar = |leaf: &Tensor<2>| leaf.grad(&graph).map_or_else(|| vec![0.0; leaf.dims().iter().product()], host);
+        let f_bar = bar(&f_pi);
+        let g_bar = grad_pi.as_ref().map(bar);
+        let through_gradient = gradients.as_ref().zip(g_bar.as_deref()).map(|((g_pi, _), g_bar)| (g_pi, g_bar));
+        (loss_value, in_pool(|| pi.backward(&forward_pi, through_gradient, Some(&f_bar))))
     }
 
     /// One Adam step of `pi` on the configured loss, at step index `step` (for the
@@ -293,11 +342,29 @@ impl Aligner {
     /// One Adam step of `pi` on a loss of the caller's, `loss(logits, values)` on the implicit
     /// logits and the candidates' values (both `[B, K]`): how a loss outside [`LossKind`] is
     /// aligned with (docs/extending.md).
+    /// On the Flex CPU backend the networks' passes run on the host ([`HostBdm`]: the same
+    /// value and gradients up to float rounding, faster); elsewhere through burn's autodiff.
     pub fn step_with(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Result<f64, AlignError> {
+        let host = batch.values.device() == Device::flex().autodiff();
+        self.step_on(batch, step, loss, host)
+    }
+
+    /// [`step_with`](Self::step_with) through burn's autodiff on any device: the reference the
+    /// host path is tested and benchmarked against.
+    pub fn step_through_autodiff(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>) -> Result<f64, AlignError> {
+        self.step_on(batch, step, loss, false)
+    }
+
+    fn step_on(&mut self, batch: &CandidateBatch, step: usize, loss: &dyn Fn(Tensor<2>, Tensor<2>) -> Tensor<1>, host: bool) -> Result<f64, AlignError> {
         self.adam.set_learning_rate(self.config.learning_rate_at(step));
-        let loss = self.objective(batch, loss);
         let policy = self.progress.policy.clone();
-        let (policy, value) = self.adam.step(policy, loss)?;
+        let (policy, value) = if host {
+            let (value, grads) = self.host_objective(batch, loss);
+            self.adam.apply(policy, grads, value)?
+        } else {
+            let loss = self.objective(batch, loss);
+            self.adam.step(policy, loss)?
+        };
         self.progress.policy = policy;
         self.progress.average = self.progress.average.take().map(|average| soft_update(average, &self.progress.policy, 1.0 - self.config.ema));
         Ok(value)
@@ -378,4 +445,64 @@ pub fn align_with(
     }
     checkpoint.inspect(|c| c.finish());
     Ok(aligner.into_policy())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::module::{ModuleVisitor, Param};
+    use eda_models::{BdmConfig, NetConfig, VpSchedule};
+
+    /// The largest difference between two gradient sets over `model`'s parameters, relative to
+    /// each parameter's largest entry, and whether both give gradients to the same parameters.
+    /// A gradient under 1e-6 in both counts as 0 in both: the head's bias has a gradient of 0 up
+    /// to rounding (about 1e-8 here) when the labels sum to 1 per state.
+    fn largest_difference(model: &Bdm, a: &GradientsParams, b: &GradientsParams) -> (f64, bool) {
+        struct Collect<'a>(&'a GradientsParams, &'a GradientsParams, Vec<(Vec<f32>, Vec<f32>)>, bool);
+        impl ModuleVisitor for Collect<'_> {
+            fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+                let values = |g: &GradientsParams| g.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
+                match (values(self.0), values(self.1)) {
+                    (Some(a), Some(b)) => self.2.push((a, b)),
+                    (None, None) => {}
+                    _ => self.3 = false,
+                }
+            }
+        }
+        let mut collect = Collect(a, b, Vec::new(), true);
+        model.visit(&mut collect);
+        let largest = |v: &[f32]| v.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        let worst = collect.2.iter().filter(|(a, b)| largest(a).max(largest(b)) >= 1e-6).map(|(a, b)| {
+            let error = a.iter().zip(b).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+            (error / largest(a)) as f64
+        });
+        (worst.fold(0.0, f64::max), collect.3)
+    }
+
+    #[test]
+    fn the_host_objective_has_the_graphs_value_and_gradients() {
+        let device = Device::flex().autodiff();
+        let net = NetConfig { action_dim: 3, state_dim: 4, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
+        let bdm = |seed| Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, seed, &device).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (states, k) = (5, 4);
+        let mut uniform = |n: usize| (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<f32>>();
+        let set = AlignmentSet { k, action_dim: 3, state_dim: 4, states: uniform(states * 4), actions: uniform(states * k * 3), values: uniform(states * k) };
+        let rows: Vec<usize> = (0..states).collect();
+        for (loss, anchor) in [(LossKind::Value, 0.0), (LossKind::Value, 0.7), (LossKind::Dpo, 0.0)] {
+            let config = AlignConfig { loss, anchor, batch_states: states, ..AlignConfig::default() };
+            let mut aligner = Aligner::new(bdm(0), config).unwrap();
+            // A policy away from mu, so that the logits and the anchor's difference are not 0.
+            aligner.progress.policy = bdm(1);
+            let batch = CandidateBatch::draw(&set, &rows, &VpSchedule::default(), 1.0, &mut rng, &device);
+            let graph = aligner.objective(&batch, &aligner.config.loss_fn());
+            let graph_value = graph.clone().into_scalar::<f64>();
+            let graph_grads = GradientsParams::from_grads(graph.backward(), aligner.policy());
+            let (host_value, host_grads) = aligner.host_objective(&batch, &aligner.config.loss_fn());
+            assert!((host_value - graph_value).abs() <= 1e-5 * graph_value.abs().max(1.0), "{loss:?}, anchor {anchor}: value {host_value} against {graph_value}");
+            let (difference, same_parameters) = largest_difference(aligner.policy(), &graph_grads, &host_grads);
+            assert!(same_parameters, "{loss:?}, anchor {anchor}: the same parameters get a gradient");
+            assert!(difference < 2e-5, "{loss:?}, anchor {anchor}: largest relative gradient difference {difference:.2e}");
+        }
+    }
 }

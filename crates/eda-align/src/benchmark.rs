@@ -26,8 +26,25 @@ fn random_set(net: &NetConfig, states: usize, k: usize, rng: &mut ChaCha8Rng) ->
     }
 }
 
-/// One alignment step (M7) at `states` x `k`.
+/// One alignment step (M7) at `states` x `k`, as alignment runs take it (on Flex, with the
+/// networks on the host).
 pub fn alignment_step(net: &NetConfig, states: usize, k: usize, device: &Device) -> BenchRow {
+    alignment_step_with(net, states, k, device, |aligner, batch, step| aligner.step(batch, step))
+}
+
+/// [`alignment_step`] through burn's autodiff, for the A/B row.
+pub fn alignment_step_autodiff(net: &NetConfig, states: usize, k: usize, device: &Device) -> BenchRow {
+    let row = alignment_step_with(net, states, k, device, |aligner, batch, step| aligner.step_through_autodiff(batch, step, &aligner.config().loss_fn()));
+    BenchRow { name: format!("{}, burn's autodiff", row.name), ..row }
+}
+
+fn alignment_step_with(
+    net: &NetConfig,
+    states: usize,
+    k: usize,
+    device: &Device,
+    step_once: impl Fn(&mut Aligner, &CandidateBatch, usize) -> Result<f64, crate::AlignError>,
+) -> BenchRow {
     let ad = device.clone().autodiff();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let set = random_set(net, states, k, &mut rng);
@@ -38,7 +55,7 @@ pub fn alignment_step(net: &NetConfig, states: usize, k: usize, device: &Device)
     let mut step = 0;
     let millis = time_median(2, 5, || {
         let batch = CandidateBatch::draw(&set, &rows, &schedule, 1.0, &mut rng, &ad);
-        aligner.step(&batch, step).expect("finite loss");
+        step_once(&mut aligner, &batch, step).expect("finite loss");
         step += 1;
     });
     // Two energy forwards, the policy's backward (~2x forward).
@@ -69,5 +86,5 @@ pub fn alignment_set_generation(net: &NetConfig, states: usize, k: usize, solver
 /// The crate's table at the reference locomotion sizes.
 pub fn reference_table(device: &Device) -> Vec<BenchRow> {
     let net = NetConfig::default();
-    vec![alignment_step(&net, 256, 16, device), alignment_set_generation(&net, 256, 16, &DpmSolverConfig::default(), device)]
+    vec![alignment_step(&net, 256, 16, device), alignment_step_autodiff(&net, 256, 16, device), alignment_set_generation(&net, 256, 16, &DpmSolverConfig::default(), device)]
 }

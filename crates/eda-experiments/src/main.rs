@@ -525,6 +525,7 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
             eda_models::benchmark::bdm_train_step_autodiff(&net, c.pretrain.batch_size, &device),
             eda_models::benchmark::eps_net_train_step(&net, c.pretrain.batch_size, &device),
             eda_align::benchmark::alignment_step(&net, c.align.batch_states, c.k, &device),
+            eda_align::benchmark::alignment_step_autodiff(&net, c.align.batch_states, c.k, &device),
             eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
             eda_models::benchmark::bdm_sampling(&net, c.episodes, c.best_of, &sampler, &device),
         ];

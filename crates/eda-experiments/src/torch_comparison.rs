@@ -25,8 +25,8 @@ pub const TORCH_SCRIPT: &str = "scripts/bench/torch_bench.py";
 pub const TORCH_SETUP: &str = "scripts/bench/setup-torch.sh";
 
 /// The eda side: the rows `torch_bench.py` has, under the same names, at the reference sizes,
-/// and A/B rows without PyTorch's counterpart (burn's unfused Adam, the BDM and IQL steps
-/// through burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
+/// and A/B rows without PyTorch's counterpart (burn's unfused Adam, the BDM, alignment and IQL
+/// steps through burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
 pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
     let net = NetConfig::default();
     vec![
@@ -37,6 +37,7 @@ pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
         benchmark::bdm_train_step(&net, 2048, device),
         benchmark::bdm_train_step_autodiff(&net, 2048, device),
         eda_align::benchmark::alignment_step(&net, 256, 16, device),
+        eda_align::benchmark::alignment_step_autodiff(&net, 256, 16, device),
         eda_critic::benchmark::iql_update(&eda_critic::IqlNetConfig::default(), 256, device),
         eda_critic::benchmark::iql_update_autodiff(&eda_critic::IqlNetConfig::default(), 256, device),
         benchmark::bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),

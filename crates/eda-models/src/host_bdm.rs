@@ -43,8 +43,51 @@ pub struct HostBdm {
     blocks: Vec<HostBlock>,
     /// The head's weight column `[hidden]` (its bias never reaches the loss).
     head: Vec<f32>,
-    head_id: ParamId,
+    head_bias: f32,
+    head_ids: (ParamId, ParamId),
     epsilon: f32,
+}
+
+/// A forward pass on host buffers, with what the action-gradient and the backward pass need.
+pub struct HostForward {
+    rows: usize,
+    noised: Vec<f32>,
+    states: Option<Vec<f32>>,
+    fourier: Vec<f32>,
+    y1: Vec<f32>,
+    sigmoid_y1: Vec<f32>,
+    h1: Vec<f32>,
+    x0: Vec<f32>,
+    tapes: Vec<BlockTape>,
+    /// The trunk's last pre-activation `x_L` and its sigmoid.
+    x: Vec<f32>,
+    sigmoid_x: Vec<f32>,
+    /// The energy `f`, one per row.
+    energy: Vec<f32>,
+}
+
+impl HostForward {
+    /// The energies `f(a_t, s, t)`, one per row.
+    pub fn energy(&self) -> &[f32] {
+        &self.energy
+    }
+}
+
+/// The explicit action-gradient of a [`HostForward`], with what its adjoint needs.
+pub struct HostActionGradient {
+    /// `p_i = df/dx_i`, blocks' inputs first, `x_L` last.
+    ps: Vec<Vec<f32>>,
+    vjps: Vec<BlockVjp>,
+    g_x0a: Vec<f32>,
+    /// `df/da_t`, `[rows, |A|]` row-major.
+    gradient: Vec<f32>,
+}
+
+impl HostActionGradient {
+    /// `df/da_t`, `[rows, |A|]` row-major.
+    pub fn gradient(&self) -> &[f32] {
+        &self.gradient
+    }
 }
 
 /// What the forward pass of one residual block keeps.
@@ -82,8 +125,63 @@ struct BlockAdjoint {
     grad_gamma: Vec<f32>,
 }
 
+/// The layer widths of a [`HostBdm`].
+struct Widths {
+    action_dim: usize,
+    action: usize,
+    state: usize,
+    time: usize,
+    hidden: usize,
+    inner: usize,
+}
+
+/// Runs `work` on a thread of the rayon pool (the caller's, when it is one already, as inside a
+/// run's worker pool): each parallel pass then starts from a worker, instead of handing work
+/// over from outside the pool and sleeping until it is done, dozens of times a step.
+pub fn in_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| work())
+}
+
+/// (M4) `mean_b || -sigma_b g_b - eps_b ||^2` for action-gradients `g` `[rows, |A|]`, and its
+/// gradient with respect to `g`.
+fn denoising_loss_gradient(g: &[f32], sigma: &[f32], eps: &[f32], rows: usize) -> (f64, Vec<f32>) {
+    let action_dim = g.len() / rows;
+    let mut loss = 0.0f64;
+    let mut g_bar = vec![0.0f32; g.len()];
+    for b in 0..rows {
+        for j in 0..action_dim {
+            let i = b * action_dim + j;
+            let residual = -sigma[b] * g[i] - eps[i];
+            loss += (residual as f64).powi(2);
+            g_bar[i] = 2.0 / rows as f32 * residual * -sigma[b];
+        }
+    }
+    (loss / rows as f64, g_bar)
+}
+
+/// `1 / (1 + exp(-z))`, with an exp the compiler vectorises ([`exp`]).
+#[inline(always)]
 fn sigmoid(z: f32) -> f32 {
-    1.0 / (1.0 + (-z).exp())
+    1.0 / (1.0 + exp(-z))
+}
+
+/// `exp(x)` in f32 without a libm call, so that loops over it vectorise: `x = n ln 2 + r` with
+/// `|r| <= ln 2 / 2`, `exp(r)` from its Taylor polynomial of degree 7 (relative error under
+/// 1e-8, below f32's rounding), times `2^n` built in the exponent bits. `x` is clamped to
+/// `[-87, 88]`, where `2^n` stays a normal number: beyond it `exp` under- or overflows, and
+/// the sigmoid is within 1e-38 of 0 or 1 either way.
+#[inline(always)]
+fn exp(x: f32) -> f32 {
+    const LN_2_HIGH: f32 = 0.693_145_75;
+    const LN_2_LOW: f32 = 1.428_606_8e-6;
+    let x = x.clamp(-87.0, 88.0);
+    // Round to nearest by adding and taking away 1.5 * 2^23 (`round_ties_even` is a libm call
+    // on the baseline x86-64 target).
+    const ROUND: f32 = 12_582_912.0;
+    let n = (x * core::f32::consts::LOG2_E + ROUND) - ROUND;
+    let r = (x - n * LN_2_HIGH) - n * LN_2_LOW;
+    let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    p * f32::from_bits(((n as i32 + 127) as u32) << 23)
 }
 
 /// `silu'(z)` from `s = sigmoid(z)`.
@@ -186,7 +284,7 @@ impl HostBdm {
                 down: HostLayer::of(&block.down),
             })
             .collect();
-        let (head_weight, _) = bdm.head.params();
+        let (head_weight, head_bias) = bdm.head.params();
         Self {
             action: HostLayer::of(&branches.action),
             state: branches.state.as_ref().map(HostLayer::of),
@@ -196,7 +294,8 @@ impl HostBdm {
             input: HostLayer::of(&bdm.trunk.input),
             blocks,
             head: host_values(head_weight.val()),
-            head_id: head_weight.id,
+            head_bias: host_values(head_bias.val())[0],
+            head_ids: (head_weight.id, head_bias.id),
             epsilon: bdm.config().net.layer_norm_eps as f32,
         }
     }
@@ -213,38 +312,40 @@ impl HostBdm {
         let eps = host_values(batch.eps.clone());
         let ones = || vec![1.0f32; rows * self.input.d_out];
         let masks: Vec<Vec<f32>> = (0..self.blocks.len()).map(|i| masks.get(i).cloned().flatten().map_or_else(ones, host_values)).collect();
-        // On a thread of the rayon pool (the caller's already, inside a run's worker pool): each
-        // parallel pass below then starts from a worker, instead of handing work over from
-        // outside the pool and sleeping until it is done, dozens of times a step.
-        rayon::scope(|_| self.loss_and_gradients(rows, &noised, states.as_deref(), &times, &sigma, &eps, &masks))
+        in_pool(|| {
+            let forward = self.forward(rows, noised, states, &times, masks);
+            let gradient = self.action_gradient(&forward);
+            let (loss, g_a_bar) = denoising_loss_gradient(gradient.gradient(), &sigma, &eps, rows);
+            (loss, self.backward(&forward, Some((&gradient, &g_a_bar)), None))
+        })
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn loss_and_gradients(
-        &self,
-        rows: usize,
-        noised: &[f32],
-        states: Option<&[f32]>,
-        times: &[f32],
-        sigma: &[f32],
-        eps: &[f32],
-        masks: &[Vec<f32>],
-    ) -> (f64, GradientsParams) {
-        let action_dim = self.action.d_in;
-        let action_width = self.action.d_out;
-        let hidden = self.input.d_out;
-        let inner = self.blocks.first().map_or(0, |b| b.up.d_out);
-        let features = self.frequencies.len();
-        let time_width = 2 * features;
+    fn widths(&self) -> Widths {
+        let state_width = self.state.as_ref().map_or(0, |l| l.d_out);
+        Widths {
+            action_dim: self.action.d_in,
+            action: self.action.d_out,
+            state: state_width,
+            time: 2 * self.frequencies.len(),
+            hidden: self.input.d_out,
+            inner: self.blocks.first().map_or(0, |b| b.up.d_out),
+        }
+    }
+
+    /// The forward pass on `rows` rows: actions `noised` `[rows, |A|]`, `states` `[rows, |S|]`
+    /// (none for a state-free model), times `[rows]`, one dropout mask per block (ones for
+    /// none). Run it inside the rayon pool ([`HostBdm::denoising_loss_and_gradients`] does).
+    pub fn forward(&self, rows: usize, noised: Vec<f32>, states: Option<Vec<f32>>, times: &[f32], masks: Vec<Vec<f32>>) -> HostForward {
+        let Widths { action: action_width, state: state_width, time: time_width, hidden, inner, .. } = self.widths();
+        let features = time_width / 2;
 
         // The forward pass: input branches `[Linear(a), Linear(s), time(t)]`, then the trunk.
-        let za = self.action.affine(noised, rows);
-        let zs = match (&self.state, states) {
+        let za = self.action.affine(&noised, rows);
+        let zs = match (&self.state, &states) {
             (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
             (None, _) => None,
             (Some(_), None) => panic!("this model has a state branch: pass states"),
         };
-        let state_width = zs.as_ref().map_or(0, |_| self.state.as_ref().map_or(0, |l| l.d_out));
         let two_pi = (2.0 * core::f64::consts::PI) as f32;
         let mut fourier = vec![0.0f32; rows * time_width];
         each_row(&mut fourier, time_width, |b, row| {
@@ -283,9 +384,9 @@ impl HostBdm {
                 .zip(h.par_chunks_mut(inner))
                 .with_min_len(ROWS_PER_TASK)
                 .for_each(|((u, s), h)| {
-                    for j in 0..u.len() {
-                        s[j] = sigmoid(u[j]);
-                        h[j] = u[j] * s[j];
+                    for ((u, s), h) in u.iter().zip(s.iter_mut()).zip(h.iter_mut()) {
+                        *s = sigmoid(*u);
+                        *h = u * *s;
                     }
                 });
             let mut next = matmul(rows, hidden, inner, &h, false, &block.down.weight, false);
@@ -296,11 +397,24 @@ impl HostBdm {
                 }
             });
             x = next;
-            tapes.push(BlockTape { mask: mask.clone(), xhat, inv_std, n, u, sigmoid_u, h });
+            tapes.push(BlockTape { mask, xhat, inv_std, n, u, sigmoid_u, h });
         }
-        let sigmoid_x: Vec<f32> = x.par_iter().with_min_len(ROWS_PER_TASK * hidden).map(|&z| sigmoid(z)).collect();
+        let mut sigmoid_x = vec![0.0f32; x.len()];
+        sigmoid_x.par_chunks_mut(hidden).zip(x.par_chunks(hidden)).with_min_len(ROWS_PER_TASK).for_each(|(s, x)| s.iter_mut().zip(x).for_each(|(s, x)| *s = sigmoid(*x)));
+        let energy: Vec<f32> = x
+            .par_chunks(hidden)
+            .zip(sigmoid_x.par_chunks(hidden))
+            .map(|(x, s)| x.iter().zip(s).zip(&self.head).map(|((x, s), w)| x * s * w).sum::<f32>() + self.head_bias)
+            .collect();
+        HostForward { rows, noised, states, fourier, y1, sigmoid_y1, h1, x0, tapes, x, sigmoid_x, energy }
+    }
 
-        // The explicit action-gradient (the VJP of `Bdm::energy_and_gradient`): `p_i = df/dx_i`.
+    /// The explicit action-gradient `df/da_t` of a forward pass (the VJP of
+    /// [`Bdm::energy_and_gradient`]), with `p_i = df/dx_i` kept for its adjoint.
+    pub fn action_gradient(&self, forward: &HostForward) -> HostActionGradient {
+        let Widths { action_dim, action: action_width, hidden, inner, .. } = self.widths();
+        let HostForward { rows, tapes, x, sigmoid_x, .. } = forward;
+        let rows = *rows;
         let mut p_last = vec![0.0f32; rows * hidden];
         each_row(&mut p_last, hidden, |b, row| {
             for j in 0..hidden {
@@ -310,7 +424,7 @@ impl HostBdm {
         });
         let mut ps = vec![p_last];
         let mut vjps = Vec::with_capacity(self.blocks.len());
-        for (block, tape) in self.blocks.iter().zip(&tapes).rev() {
+        for (block, tape) in self.blocks.iter().zip(tapes).rev() {
             let p_next = ps.last().expect("p of the block above");
             let k = matmul(rows, inner, hidden, p_next, false, &block.down.weight, true);
             let mut gu = vec![0.0f32; k.len()];
@@ -362,29 +476,34 @@ impl HostBdm {
         vjps.reverse();
         let input_action_rows = &self.input.weight[..action_width * hidden];
         let g_x0a = matmul(rows, action_width, hidden, &ps[0], false, input_action_rows, true);
-        let g_a = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+        let gradient = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+        HostActionGradient { ps, vjps, g_x0a, gradient }
+    }
 
-        // (M4) with `eps_theta = -sigma df/da`; `g_a_bar` is the loss's gradient at `df/da`.
-        let mut loss = 0.0f64;
-        let mut g_a_bar = vec![0.0f32; rows * action_dim];
-        for b in 0..rows {
-            for j in 0..action_dim {
-                let i = b * action_dim + j;
-                let residual = -sigma[b] * g_a[i] - eps[i];
-                loss += (residual as f64).powi(2);
-                g_a_bar[i] = 2.0 / rows as f32 * residual * -sigma[b];
-            }
-        }
-        let loss = loss / rows as f64;
+    /// The parameter gradients of a loss given its gradients at the action-gradient
+    /// (`gradient_bar`, `[rows, |A|]`, with the [`HostActionGradient`] it came from) and at the
+    /// energies (`energy_bar`, one per row), either or both; registered on the Flex device
+    /// under the parameters' ids (for [`crate::Adam::apply`]). A parameter the loss does not
+    /// reach gets none, as with autodiff. Run it inside the rayon pool.
+    pub fn backward(&self, forward: &HostForward, through_gradient: Option<(&HostActionGradient, &[f32])>, energy_bar: Option<&[f32]>) -> GradientsParams {
+        let Widths { action_dim, action: action_width, state: state_width, time: time_width, hidden, inner } = self.widths();
+        let HostForward { rows, noised, states, fourier, y1, sigmoid_y1, h1, x0, tapes, x, sigmoid_x, .. } = forward;
+        let rows = *rows;
+        let mut grads = GradientsParams::new();
+        let mut grad_action = vec![0.0f32; action_dim * action_width];
+        let mut grad_input = vec![0.0f32; hidden * hidden];
+        let mut grad_head = vec![0.0f32; hidden];
+        let mut x_bar = vec![0.0f32; rows * hidden];
+        let mut adjoints: Vec<Option<BlockAdjoint>> = (0..self.blocks.len()).map(|_| None).collect();
 
         // The adjoint of the action-gradient, from the action branch up to the head.
-        let mut grad_action = matmul(action_dim, action_width, rows, &g_a_bar, true, &g_x0a, false);
-        let g_x0a_bar = matmul(rows, action_width, action_dim, &g_a_bar, false, &self.action.weight, false);
-        let mut grad_input = vec![0.0f32; hidden * hidden];
+        if let Some((HostActionGradient { ps, vjps, g_x0a, .. }, g_a_bar)) = through_gradient {
+        let input_action_rows = &self.input.weight[..action_width * hidden];
+        matmul_into(&mut grad_action, false, action_dim, action_width, rows, g_a_bar, true, g_x0a, false);
+        let g_x0a_bar = matmul(rows, action_width, action_dim, g_a_bar, false, &self.action.weight, false);
         matmul_into(&mut grad_input[..action_width * hidden], false, action_width, hidden, rows, &g_x0a_bar, true, &ps[0], false);
         let mut p_bar = matmul(rows, hidden, action_width, &g_x0a_bar, false, input_action_rows, false);
-        let mut adjoints = Vec::with_capacity(self.blocks.len());
-        for (i, (block, (tape, vjp))) in self.blocks.iter().zip(tapes.iter().zip(&vjps)).enumerate() {
+        for (i, (block, (tape, vjp))) in self.blocks.iter().zip(tapes.iter().zip(vjps)).enumerate() {
             let mut gn_bar = vec![0.0f32; rows * hidden];
             let mut xhat_bar = Vec::new();
             let mut inv_std_bar = Vec::new();
@@ -445,24 +564,45 @@ impl HostBdm {
             // p_{i+1} = ... feeds both p_i (identity) and k = p_{i+1} D^T.
             matmul_into(&mut p_bar, true, rows, hidden, inner, &k_bar, false, &block.down.weight, false);
             let grad_down = matmul(inner, hidden, rows, &k_bar, true, &ps[i + 1], false);
-            adjoints.push(BlockAdjoint { u_bar, xhat_bar, inv_std_bar, grad_up, grad_down, grad_gamma });
+            adjoints[i] = Some(BlockAdjoint { u_bar, xhat_bar, inv_std_bar, grad_up, grad_down, grad_gamma });
         }
-        let grad_head = column_dot(&p_bar, &x.iter().zip(&sigmoid_x).map(|(&z, &s)| silu_first(z, s)).collect::<Vec<_>>(), hidden);
-        let mut x_bar = vec![0.0f32; rows * hidden];
+        let silu_first_x: Vec<f32> = x.iter().zip(sigmoid_x).map(|(&z, &s)| silu_first(z, s)).collect();
+        grad_head = column_dot(&p_bar, &silu_first_x, hidden);
         each_row(&mut x_bar, hidden, |b, row| {
             for j in 0..hidden {
                 let i = b * hidden + j;
                 row[j] = p_bar[i] * self.head[j] * silu_second(x[i], sigmoid_x[i]);
             }
         });
+        }
 
-        // The backward pass through the forward pass, seeded by the adjoint above.
-        let mut grads = GradientsParams::new();
+        // The energy's own path: f = silu(x_L) . w + c.
+        if let Some(f_bar) = energy_bar {
+            for (b, f_bar) in f_bar.iter().enumerate() {
+                for j in 0..hidden {
+                    let i = b * hidden + j;
+                    grad_head[j] += x[i] * sigmoid_x[i] * f_bar;
+                }
+            }
+            register(&mut grads, self.head_ids.1, vec![f_bar.iter().sum::<f32>()], [1]);
+            each_row(&mut x_bar, hidden, |b, row| {
+                for j in 0..hidden {
+                    let i = b * hidden + j;
+                    row[j] += f_bar[b] * self.head[j] * silu_first(x[i], sigmoid_x[i]);
+                }
+            });
+        }
+        register(&mut grads, self.head_ids.0, grad_head, [hidden, 1]);
+
+        // The backward pass through the forward pass, seeded by the adjoints above.
         for (block, (tape, adjoint)) in self.blocks.iter().zip(tapes.iter().zip(adjoints)).rev() {
-            let BlockAdjoint { mut u_bar, xhat_bar, inv_std_bar, mut grad_up, mut grad_down, mut grad_gamma } = adjoint;
+            let h_bar = matmul(rows, inner, hidden, &x_bar, false, &block.down.weight, true);
+            let (mut u_bar, mut grad_up, mut grad_down, mut grad_gamma, xhat_bar, inv_std_bar) = match adjoint {
+                Some(a) => (a.u_bar, a.grad_up, a.grad_down, a.grad_gamma, Some(a.xhat_bar), Some(a.inv_std_bar)),
+                None => (vec![0.0f32; rows * inner], vec![0.0f32; hidden * inner], vec![0.0f32; inner * hidden], vec![0.0f32; hidden], None, None),
+            };
             matmul_into(&mut grad_down, true, inner, hidden, rows, &tape.h, true, &x_bar, false);
             let grad_down_bias = column_sums(&x_bar, hidden);
-            let h_bar = matmul(rows, inner, hidden, &x_bar, false, &block.down.weight, true);
             each_row(&mut u_bar, inner, |b, row| {
                 for j in 0..inner {
                     let i = b * inner + j;
@@ -480,15 +620,18 @@ impl HostBdm {
                     let mut d_bar = vec![0.0f32; rows * hidden];
                     each_row(&mut d_bar, hidden, |b, row| {
                         let at = b * hidden..(b + 1) * hidden;
-                        let (xhat, xhat_bar, n_bar) = (&tape.xhat[at.clone()], &xhat_bar[at.clone()], &n_bar[at]);
+                        let (xhat, n_bar) = (&tape.xhat[at.clone()], &n_bar[at.clone()]);
                         // The whole of xhat_bar first, in the output row.
                         for j in 0..hidden {
-                            row[j] = xhat_bar[j] + n_bar[j] * norm.gamma[j];
+                            row[j] = n_bar[j] * norm.gamma[j];
+                        }
+                        if let Some(xhat_bar) = &xhat_bar {
+                            row.iter_mut().zip(&xhat_bar[at]).for_each(|(v, x)| *v += x);
                         }
                         let (m1, m2) = (mean(row), mean_product(row, xhat));
                         let r = tape.inv_std[b];
                         // r = (var + eps)^(-1/2) is also read by the action-gradient: dr/dd = -r^2 xhat / H.
-                        let through_r = inv_std_bar[b] * r * r / hidden as f32;
+                        let through_r = inv_std_bar.as_ref().map_or(0.0, |r_bar| r_bar[b]) * r * r / hidden as f32;
                         for j in 0..hidden {
                             row[j] = r * (row[j] - m1 - xhat[j] * m2) - through_r * xhat[j];
                         }
@@ -508,7 +651,6 @@ impl HostBdm {
             register(&mut grads, block.down.ids.0, grad_down, [inner, hidden]);
             register(&mut grads, block.down.ids.1, grad_down_bias, [hidden]);
         }
-        register(&mut grads, self.head_id, grad_head, [hidden, 1]);
         matmul_into(&mut grad_input, true, hidden, hidden, rows, &x0, true, &x_bar, false);
         register(&mut grads, self.input.ids.0, grad_input, [hidden, hidden]);
         register(&mut grads, self.input.ids.1, column_sums(&x_bar, hidden), [hidden]);
@@ -529,11 +671,11 @@ impl HostBdm {
         register(&mut grads, second.ids.0, matmul(time_width, time_width, rows, &h1, true, &te_bar, false), [time_width, time_width]);
         register(&mut grads, second.ids.1, column_sums(&te_bar, time_width), [time_width]);
         let h1_bar = matmul(rows, time_width, time_width, &te_bar, false, &second.weight, true);
-        let y1_bar: Vec<f32> = h1_bar.iter().zip(y1.iter().zip(&sigmoid_y1)).map(|(g, (&z, &s))| g * silu_first(z, s)).collect();
+        let y1_bar: Vec<f32> = h1_bar.iter().zip(y1.iter().zip(sigmoid_y1.iter())).map(|(g, (&z, &s))| g * silu_first(z, s)).collect();
         let first = &self.time_first;
         register(&mut grads, first.ids.0, matmul(time_width, time_width, rows, &fourier, true, &y1_bar, false), [time_width, time_width]);
         register(&mut grads, first.ids.1, column_sums(&y1_bar, time_width), [time_width]);
-        (loss, grads)
+        grads
     }
 
     /// LayerNorm's forward pass by rows: `xhat`, `1 / std` per row, and `gamma xhat + beta`.
@@ -611,6 +753,65 @@ mod tests {
         bdm.visit(&mut compare);
         assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient");
         assert!(compare.worst < 2e-5, "largest relative gradient error {:.2e} ({net:?})", compare.worst);
+    }
+
+    /// Parameter gradients of `sum(c f) + sum(d g)` (energies `f`, action-gradients `g`, fixed
+    /// random weights `c` and `d`; either term alone when the other is off), against autodiff.
+    fn check_seeds(net: NetConfig, rows: usize, seed: u64, energy: bool, gradient: bool) {
+        let device = Device::flex().autodiff();
+        let bdm = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, seed, &device).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let actions = standard_normal(rows, net.action_dim, &mut rng, &device);
+        let states = (net.state_dim > 0).then(|| standard_normal(rows, net.state_dim, &mut rng, &device));
+        let t = Tensor::<2>::from_data(TensorData::new((0..rows).map(|i| 0.05 + 0.9 * i as f32 / rows as f32).collect::<Vec<_>>(), [rows, 1]), &device);
+        let c = standard_normal(rows, 1, &mut rng, &device);
+        let d = standard_normal(rows, net.action_dim, &mut rng, &device);
+
+        let (f, g) = bdm.energy_and_gradient(actions.clone(), states.clone(), t.clone(), &[]);
+        let mut loss = Tensor::<1>::zeros([1], &device);
+        if energy {
+            loss = loss + (f.clone() * c.clone()).sum();
+        }
+        if gradient {
+            loss = loss + (g.clone() * d.clone()).sum();
+        }
+        let autodiff = GradientsParams::from_grads(loss.backward(), &bdm);
+
+        let host = HostBdm::of(&bdm);
+        let ones = vec![vec![1.0f32; rows * net.hidden]; net.blocks];
+        let (c, d) = (host_values(c), host_values(d));
+        let written = in_pool(|| {
+            let forward = host.forward(rows, host_values(actions), states.map(host_values), &host_values(t), ones);
+            let action_gradient = host.action_gradient(&forward);
+            let close = |a: &[f32], b: Vec<f32>| a.iter().zip(&b).all(|(a, b)| (a - b).abs() <= 1e-5 * (1.0 + b.abs()));
+            assert!(close(forward.energy(), host_values(f)), "energies");
+            assert!(close(action_gradient.gradient(), host_values(g)), "action-gradients");
+            host.backward(&forward, gradient.then_some((&action_gradient, &d[..])), energy.then_some(&c[..]))
+        });
+        let mut compare = Compare { autodiff: &autodiff, host: &written, worst: 0.0, with_gradient: (0, 0) };
+        bdm.visit(&mut compare);
+        assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient (energy {energy}, gradient {gradient})");
+        assert!(compare.worst < 2e-5, "largest relative gradient error {:.2e} (energy {energy}, gradient {gradient})", compare.worst);
+    }
+
+    #[test]
+    fn the_energy_and_action_gradient_paths_backpropagate_as_autodiff() {
+        let small = NetConfig { action_dim: 3, state_dim: 5, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
+        check_seeds(small.clone(), 23, 5, true, false);
+        check_seeds(small.clone(), 23, 6, true, true);
+        check_seeds(NetConfig { layer_norm: false, ..small }, 23, 7, true, true);
+    }
+
+    #[test]
+    fn the_vectorised_exp_is_exp_to_f32_rounding() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -87.0 + 175.0 * i as f64 / 200_000.0;
+            worst = worst.max(((exp(x as f32) as f64) / (x as f32 as f64).exp() - 1.0).abs());
+        }
+        assert!(worst < 3e-7, "largest relative error {worst:.2e}");
+        assert_eq!(sigmoid(-200.0), 1.0 / (1.0 + 88.0f32.exp()), "clamped far out");
+        assert_eq!(sigmoid(200.0), 1.0);
     }
 
     #[test]

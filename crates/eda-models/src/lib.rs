@@ -47,7 +47,7 @@ pub use eps_net::{EpsNet, EpsNetConfig};
 pub use error::ModelError;
 pub use gaussian_policy::{GaussianPolicy, GaussianPolicyConfig};
 pub use gmm::{Gmm, GmmConfig, MixtureParams};
-pub use host_bdm::HostBdm;
+pub use host_bdm::{in_pool, HostActionGradient, HostBdm, HostForward};
 pub use host_mlp::{HostMlp, MlpActivations};
 pub use mlp::Mlp;
 pub use net_config::NetConfig;
