@@ -197,25 +197,39 @@ fn silu_second(z: f32, s: f32) -> f32 {
 /// `lhs [m, k] x rhs [k, n]`, an operand flagged `_t` being stored transposed (row-major
 /// `[k, m]` or `[n, k]`).
 fn matmul(m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) -> Vec<f32> {
-    let mut dst = vec![0.0f32; m * n];
-    matmul_into(&mut dst, false, m, n, k, lhs, lhs_t, rhs, rhs_t);
-    dst
+    let (lhs_rs, lhs_cs) = if lhs_t { (1, m as isize) } else { (k as isize, 1) };
+    let (rhs_rs, rhs_cs) = if rhs_t { (1, k as isize) } else { (n as isize, 1) };
+    product(m, n, k, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs)
 }
 
 #[allow(clippy::too_many_arguments)]
 fn matmul_into(dst: &mut [f32], accumulate: bool, m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) {
     let (lhs_rs, lhs_cs) = if lhs_t { (1, m as isize) } else { (k as isize, 1) };
     let (rhs_rs, rhs_cs) = if rhs_t { (1, k as isize) } else { (n as isize, 1) };
-    if accumulate {
-        product_into(m, n, k, dst, true, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
-    } else {
-        product(m, n, k, dst, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
-    }
+    product_into(m, n, k, dst, accumulate, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
 }
 
 /// Runs `f(row, out_row)` over the `width`-wide rows of `out`, spread over the rayon pool.
 fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
-    out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| f(b, row));
+    out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| wide(|| f(b, row)));
+}
+
+/// Runs `kernel` compiled for AVX2 and FMA where the CPU has them: the crate builds for baseline
+/// x86-64, whose loops are 4 lanes wide (SSE2), and the element-wise passes are a quarter of a
+/// step. LLVM inlines the kernel into the AVX2 function; the arithmetic, and so every result,
+/// is the same either way (Rust fuses no multiply-add on its own).
+#[inline(always)]
+fn wide<R>(kernel: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2<R>(kernel: impl FnOnce() -> R) -> R {
+            kernel()
+        }
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        return unsafe { avx2(kernel) };
+    }
+    kernel()
 }
 
 /// The sum of the rows of `x` (`width` wide).
@@ -384,10 +398,12 @@ impl HostBdm {
                 .zip(h.par_chunks_mut(inner))
                 .with_min_len(ROWS_PER_TASK)
                 .for_each(|((u, s), h)| {
-                    for ((u, s), h) in u.iter().zip(s.iter_mut()).zip(h.iter_mut()) {
-                        *s = sigmoid(*u);
-                        *h = u * *s;
-                    }
+                    wide(|| {
+                        for ((u, s), h) in u.iter().zip(s.iter_mut()).zip(h.iter_mut()) {
+                            *s = sigmoid(*u);
+                            *h = u * *s;
+                        }
+                    })
                 });
             let mut next = matmul(rows, hidden, inner, &h, false, &block.down.weight, false);
             each_row(&mut next, hidden, |b, row| {
@@ -429,9 +445,9 @@ impl HostBdm {
             let k = matmul(rows, inner, hidden, p_next, false, &block.down.weight, true);
             let mut gu = vec![0.0f32; k.len()];
             each_row(&mut gu, inner, |b, row| {
-                for j in 0..inner {
-                    let i = b * inner + j;
-                    row[j] = k[i] * silu_first(tape.u[i], tape.sigmoid_u[i]);
+                let at = b * inner..(b + 1) * inner;
+                for (((gu, k), u), s) in row.iter_mut().zip(&k[at.clone()]).zip(&tape.u[at.clone()]).zip(&tape.sigmoid_u[at]) {
+                    *gu = k * silu_first(*u, *s);
                 }
             });
             let gn = matmul(rows, hidden, inner, &gu, false, &block.up.weight, true);
@@ -554,12 +570,14 @@ impl HostBdm {
             let mut k_bar = vec![0.0f32; rows * inner];
             let mut u_bar = vec![0.0f32; rows * inner];
             k_bar.par_chunks_mut(inner).zip(u_bar.par_chunks_mut(inner)).enumerate().with_min_len(ROWS_PER_TASK).for_each(|(b, (k_bar, u_bar))| {
-                for j in 0..inner {
-                    let i = b * inner + j;
-                    let (z, s) = (tape.u[i], tape.sigmoid_u[i]);
-                    k_bar[j] = gu_bar[i] * silu_first(z, s);
-                    u_bar[j] = gu_bar[i] * vjp.k[i] * silu_second(z, s);
-                }
+                let at = b * inner..(b + 1) * inner;
+                let inputs = gu_bar[at.clone()].iter().zip(&vjp.k[at.clone()]).zip(&tape.u[at.clone()]).zip(&tape.sigmoid_u[at]);
+                wide(|| {
+                    for ((k_bar, u_bar), (((gu_bar, k), z), s)) in k_bar.iter_mut().zip(u_bar.iter_mut()).zip(inputs) {
+                        *k_bar = gu_bar * silu_first(*z, *s);
+                        *u_bar = gu_bar * k * silu_second(*z, *s);
+                    }
+                })
             });
             // p_{i+1} = ... feeds both p_i (identity) and k = p_{i+1} D^T.
             matmul_into(&mut p_bar, true, rows, hidden, inner, &k_bar, false, &block.down.weight, false);
@@ -604,9 +622,9 @@ impl HostBdm {
             matmul_into(&mut grad_down, true, inner, hidden, rows, &tape.h, true, &x_bar, false);
             let grad_down_bias = column_sums(&x_bar, hidden);
             each_row(&mut u_bar, inner, |b, row| {
-                for j in 0..inner {
-                    let i = b * inner + j;
-                    row[j] += h_bar[i] * silu_first(tape.u[i], tape.sigmoid_u[i]);
+                let at = b * inner..(b + 1) * inner;
+                for (((u_bar, h_bar), u), s) in row.iter_mut().zip(&h_bar[at.clone()]).zip(&tape.u[at.clone()]).zip(&tape.sigmoid_u[at]) {
+                    *u_bar += h_bar * silu_first(*u, *s);
                 }
             });
             matmul_into(&mut grad_up, true, hidden, inner, rows, &tape.n, true, &u_bar, false);

@@ -45,24 +45,41 @@ impl MlpActivations {
     }
 }
 
-/// `dst = lhs x rhs` for `[m, k] x [k, n]`, each operand given by its row and column strides,
-/// with the arguments and threads burn-flex uses for a 2-D matmul.
+/// `lhs x rhs` for `[m, k] x [k, n]`, each operand given by its row and column strides, with
+/// the arguments and threads burn-flex uses for a 2-D matmul, into a fresh row-major `[m, n]`
+/// buffer. The buffer is not zeroed first: without `read_dst` gemm writes every entry and reads
+/// none (zeros when `k` is 0), and zero fills were 9 % of a profile of the host BDM passes.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn product(m: usize, n: usize, k: usize, dst: &mut [f32], lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
-    product_into(m, n, k, dst, false, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
+pub(crate) fn product(m: usize, n: usize, k: usize, lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) -> Vec<f32> {
+    let mut dst = Vec::with_capacity(m * n);
+    // SAFETY: `dst` has room for the m x n entries, and gemm writes all of them (above) before
+    // `set_len` makes them readable.
+    unsafe {
+        gemm_raw(m, n, k, dst.as_mut_ptr(), false, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs);
+        dst.set_len(m * n);
+    }
+    dst
 }
 
-/// [`product`], adding to `dst` when `accumulate` (`dst += lhs x rhs`) instead of overwriting it.
+/// `dst = lhs x rhs` into a slice of the product's size, or `dst += lhs x rhs` when `accumulate`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn product_into(m: usize, n: usize, k: usize, dst: &mut [f32], accumulate: bool, lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
     assert_eq!(dst.len(), m * n, "product: output size");
+    // SAFETY: `dst` is an initialised row-major [m, n] buffer.
+    unsafe { gemm_raw(m, n, k, dst.as_mut_ptr(), accumulate, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs) }
+}
+
+/// # Safety
+/// `dst` points to `m * n` writable f32s of a buffer of their own (initialised when `accumulate`).
+#[allow(clippy::too_many_arguments)]
+unsafe fn gemm_raw(m: usize, n: usize, k: usize, dst: *mut f32, accumulate: bool, lhs: &[f32], lhs_rs: isize, lhs_cs: isize, rhs: &[f32], rhs_rs: isize, rhs_cs: isize) {
     let last = |rows: usize, cols: usize, rs: isize, cs: isize| if rows * cols == 0 { 0 } else { (rows - 1) * rs as usize + (cols - 1) * cs as usize };
     assert!(last(m, k, lhs_rs, lhs_cs) < lhs.len().max(1) && last(k, n, rhs_rs, rhs_cs) < rhs.len().max(1), "product: operand strides reach past their slices");
     let parallelism = if m.saturating_mul(n).saturating_mul(k) >= PARALLEL_THRESHOLD { gemm::Parallelism::Rayon(0) } else { gemm::Parallelism::None };
     // SAFETY: the strides describe `lhs` as [m, k] and `rhs` as [k, n] inside their slices (the
-    // assertion above), and `dst` is a row-major [m, n] buffer of its own.
+    // assertion above); `dst` is the caller's promise.
     unsafe {
-        gemm::gemm(m, n, k, dst.as_mut_ptr(), 1, n as isize, accumulate, lhs.as_ptr(), lhs_cs, lhs_rs, rhs.as_ptr(), rhs_cs, rhs_rs, if accumulate { 1.0f32 } else { 0.0f32 }, 1.0f32, false, false, false, parallelism);
+        gemm::gemm(m, n, k, dst, 1, n as isize, accumulate, lhs.as_ptr(), lhs_cs, lhs_rs, rhs.as_ptr(), rhs_cs, rhs_rs, if accumulate { 1.0f32 } else { 0.0f32 }, 1.0f32, false, false, false, parallelism);
     }
 }
 
@@ -91,8 +108,7 @@ impl HostMlp {
         let mut h = x;
         for (i, layer) in self.layers.iter().enumerate() {
             assert_eq!(h.len(), rows * layer.d_in, "HostMlp::forward: input width");
-            let mut y = vec![0.0f32; rows * layer.d_out];
-            product(rows, layer.d_out, layer.d_in, &mut y, &h, layer.d_in as isize, 1, &layer.weight, layer.d_out as isize, 1);
+            let mut y = product(rows, layer.d_out, layer.d_in, &h, layer.d_in as isize, 1, &layer.weight, layer.d_out as isize, 1);
             for row in y.chunks_exact_mut(layer.d_out) {
                 for (y, b) in row.iter_mut().zip(&layer.bias) {
                     *y += b;
@@ -120,8 +136,7 @@ impl HostMlp {
             assert_eq!(g.len(), rows * d_out, "HostMlp::gradients: output gradient width");
             let x = &activations.inputs[i];
             // dW = x^T g, with x^T read through x's strides as burn's transpose view does.
-            let mut grad_weight = vec![0.0f32; d_in * d_out];
-            product(d_in, d_out, rows, &mut grad_weight, x, 1, d_in as isize, &g, d_out as isize, 1);
+            let grad_weight = product(d_in, d_out, rows, x, 1, d_in as isize, &g, d_out as isize, 1);
             // db = the rows of g summed first to last.
             let mut grad_bias = vec![0.0f32; d_out];
             for row in g.chunks_exact(d_out) {
@@ -133,8 +148,7 @@ impl HostMlp {
             grads.register(layer.ids.1, Tensor::<1>::from_data(TensorData::new(grad_bias, [d_out]), device));
             if i > 0 {
                 // dx = g W^T, then through the ReLU that produced x (zero where x is not positive).
-                let mut grad_x = vec![0.0f32; rows * d_in];
-                product(rows, d_in, d_out, &mut grad_x, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
+                let mut grad_x = product(rows, d_in, d_out, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
                 for (gx, &x) in grad_x.iter_mut().zip(x) {
                     // A select, not a branch, so that it vectorises.
                     *gx = if x <= 0.0 { 0.0 } else { *gx };
