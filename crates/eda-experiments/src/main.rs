@@ -528,6 +528,7 @@ fn bench(name: &str) -> Result<(), ExperimentError> {
             eda_align::benchmark::alignment_step_autodiff(&net, c.align.batch_states, c.k, &device),
             eda_align::benchmark::alignment_set_generation(&net, 256, c.k, &sampler, &device),
             eda_models::benchmark::bdm_sampling(&net, c.episodes, c.best_of, &sampler, &device),
+            eda_models::benchmark::bdm_sampling_tensor_ops(&net, c.episodes, c.best_of, &sampler, &device),
         ];
         println!("\nlocomotion CPU budget (configs/locomotion/cpu/base.yaml), hopper sizes |S| = 11, |A| = 3:\n");
         print!("{}", eda_models::benchmark::markdown(&rows));

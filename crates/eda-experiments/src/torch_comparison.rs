@@ -26,7 +26,8 @@ pub const TORCH_SETUP: &str = "scripts/bench/setup-torch.sh";
 
 /// The eda side: the rows `torch_bench.py` has, under the same names, at the reference sizes,
 /// and A/B rows without PyTorch's counterpart (burn's unfused Adam, the BDM, alignment and IQL
-/// steps through burn's autodiff, the sampler in one piece: eda before issue 26's kernels).
+/// steps through burn's autodiff, the sampler in one piece and on burn's tensor ops: eda before
+/// issue 26's kernels).
 pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
     let net = NetConfig::default();
     vec![
@@ -42,6 +43,7 @@ pub fn eda_rows(device: &Device) -> Vec<BenchRow> {
         eda_critic::benchmark::iql_update_autodiff(&eda_critic::IqlNetConfig::default(), 256, device),
         benchmark::bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),
         benchmark::bdm_sampling_one_piece(&net, 256, 16, &DpmSolverConfig::default(), device),
+        benchmark::bdm_sampling_tensor_ops(&net, 256, 16, &DpmSolverConfig::default(), device),
     ]
 }
 

@@ -6,13 +6,15 @@
 //! autodiff device the denoising loss (M4) differentiates through it for the parameters.
 
 use burn::module::Module;
-use burn::tensor::{Device, Tensor};
+use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::dense::Dense;
 use crate::dropout::dropout_masks;
+use crate::host_bdm::HostBdm;
+use crate::host_mlp::host_values;
 use crate::inputs::InputBranches;
 use crate::net_config::NetConfig;
 use crate::noise_predictor::NoisePredictor;
@@ -21,6 +23,11 @@ use crate::schedule::VpSchedule;
 use crate::trunk::Trunk;
 use crate::ModelError;
 use crate::param_ids::with_seeded_ids;
+
+/// The fewest rows for which a sampler step runs on the host. Below it copying the weights for
+/// every step costs more than the tensor ops' overhead: at 40 rows (10 states x 4, an
+/// evaluation step) the host pass was about 5 % slower, at 512-row pieces 1.2-1.6x faster.
+pub(crate) const HOST_NOISE_ROWS: usize = 64;
 
 /// Everything needed to rebuild a [`Bdm`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -121,9 +128,17 @@ impl NoisePredictor for Bdm {
         self.config.net.state_dim
     }
 
+    /// On the plain Flex device (no graph to record), from `HOST_NOISE_ROWS` (64) rows up, through
+    /// [`HostBdm::noise`]: the same numbers up to float rounding, without a tensor op per layer
+    /// (issue 26).
     fn predict_noise(&self, noised: Tensor<2>, states: Option<Tensor<2>>, t: f64) -> Tensor<2> {
         let rows = noised.dims()[0];
         let device = noised.device();
+        if device == Device::flex() && rows >= HOST_NOISE_ROWS {
+            let (noised, states) = (host_values(noised), states.map(host_values));
+            let eps = HostBdm::of(self).noise(rows, &noised, states.as_deref(), t as f32, self.config.schedule.sigma(t) as f32);
+            return Tensor::from_data(TensorData::new(eps, [rows, self.config.net.action_dim]), &device);
+        }
         let times = Tensor::full([rows, 1], t as f32, &device);
         let (_, gradient) = self.energy_and_gradient(noised, states, times, &[]);
         gradient * (-self.config.schedule.sigma(t))

@@ -12,7 +12,7 @@ use burn::tensor::{Device, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{standard_normal, Adam, Bdm, BdmConfig, BehaviorModel, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, NetConfig};
+use crate::{standard_normal, Adam, Bdm, BdmConfig, BehaviorModel, DpmSolver, DpmSolverConfig, EpsNet, EpsNetConfig, NetConfig, NoisePredictor};
 
 /// One measured line of the table.
 #[derive(Debug, Clone)]
@@ -155,6 +155,28 @@ pub fn bdm_sampling_one_piece(net: &NetConfig, states: usize, per_state: usize, 
     BenchRow { name: format!("{}, one piece", row.name), ..row }
 }
 
+/// [`bdm_sampling`] with the network's passes as burn tensor ops ([`Bdm::noise`]) instead of
+/// the host pass [`Bdm`]'s `predict_noise` takes on Flex, for the A/B row.
+pub fn bdm_sampling_tensor_ops(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
+    struct TensorOps<'a>(&'a Bdm);
+    impl NoisePredictor for TensorOps<'_> {
+        fn action_dim(&self) -> usize {
+            self.0.action_dim()
+        }
+        fn state_dim(&self) -> usize {
+            self.0.state_dim()
+        }
+        fn predict_noise(&self, noised: Tensor<2>, states: Option<Tensor<2>>, t: f64) -> Tensor<2> {
+            let [rows, _] = noised.dims();
+            let device = noised.device();
+            let sigma = Tensor::full([rows, 1], self.0.config().schedule.sigma(t) as f32, &device);
+            self.0.noise(noised, states, Tensor::full([rows, 1], t as f32, &device), sigma, &[])
+        }
+    }
+    let row = sampling_row(net, states, per_state, solver, device, |dpm, model, x, s| dpm.solve_in_chunks(&TensorOps(model), x, s));
+    BenchRow { name: format!("{}, burn's tensor ops", row.name), ..row }
+}
+
 /// Times `solve` from fresh noise, each state repeated `per_state` times as `sample` does.
 fn sampling_row(
     net: &NetConfig,
@@ -197,6 +219,7 @@ pub fn reference_table(device: &Device) -> Vec<BenchRow> {
         eps_net_train_step(&net, 2048, device),
         bdm_sampling(&net, 256, 16, &DpmSolverConfig::default(), device),
         bdm_sampling_one_piece(&net, 256, 16, &DpmSolverConfig::default(), device),
+        bdm_sampling_tensor_ops(&net, 256, 16, &DpmSolverConfig::default(), device),
     ]
 }
 

@@ -334,6 +334,97 @@ impl HostBdm {
         })
     }
 
+    /// (M3) `eps_theta = -sigma df/da_t` for `rows` actions `noised` `[rows, |A|]` (and their
+    /// states) at one time `t`, without dropout: a sampler's step. Unlike [`forward`](Self::forward)
+    /// it keeps only what the action-gradient reads (`silu'(u)`, LayerNorm's `xhat` and `1 / std`),
+    /// and the time embedding, the same for every row, is formed once.
+    pub fn noise(&self, rows: usize, noised: &[f32], states: Option<&[f32]>, t: f32, sigma: f32) -> Vec<f32> {
+        let Widths { action_dim, action: action_width, state: state_width, time: time_width, hidden, inner } = self.widths();
+        in_pool(|| {
+            let features = time_width / 2;
+            let two_pi = (2.0 * core::f64::consts::PI) as f32;
+            let mut fourier = vec![0.0f32; time_width];
+            for (j, w) in self.frequencies.iter().enumerate() {
+                let phase = t * w * two_pi;
+                fourier[j] = phase.sin();
+                fourier[features + j] = phase.cos();
+            }
+            let y1 = self.time_first.affine(&fourier, 1);
+            let h1: Vec<f32> = y1.iter().map(|&z| z * sigmoid(z)).collect();
+            let te = self.time_second.affine(&h1, 1);
+            let za = self.action.affine(noised, rows);
+            let zs = match (&self.state, states) {
+                (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
+                (None, _) => None,
+                (Some(_), None) => panic!("this model has a state branch: pass states"),
+            };
+            let mut x0 = Vec::with_capacity(rows * hidden);
+            for b in 0..rows {
+                x0.extend_from_slice(&za[b * action_width..(b + 1) * action_width]);
+                if let Some(zs) = &zs {
+                    x0.extend_from_slice(&zs[b * state_width..(b + 1) * state_width]);
+                }
+                x0.extend_from_slice(&te);
+            }
+            let mut x = self.input.affine(&x0, rows);
+            // Per block: silu'(u), and LayerNorm's xhat and 1 / std where it has one.
+            let mut kept = Vec::with_capacity(self.blocks.len());
+            for block in &self.blocks {
+                let (xhat, inv_std, n) = match &block.norm {
+                    Some(norm) => self.norm_forward(norm, &x, rows, hidden),
+                    None => (Vec::new(), Vec::new(), x.clone()),
+                };
+                let mut h = block.up.affine(&n, rows);
+                let mut slope = vec![0.0f32; h.len()];
+                h.par_chunks_mut(inner).zip(slope.par_chunks_mut(inner)).with_min_len(ROWS_PER_TASK).for_each(|(h, slope)| {
+                    wide(|| {
+                        for (h, slope) in h.iter_mut().zip(slope.iter_mut()) {
+                            let s = sigmoid(*h);
+                            *slope = silu_first(*h, s);
+                            *h *= s;
+                        }
+                    })
+                });
+                let down = &block.down;
+                matmul_into(&mut x, true, rows, hidden, inner, &h, false, &down.weight, false);
+                each_row(&mut x, hidden, |_, row| row.iter_mut().zip(&down.bias).for_each(|(x, b)| *x += b));
+                kept.push((slope, xhat, inv_std));
+            }
+            // The action-gradient: p = df/dx from the head down, then the input branches.
+            let mut p = x;
+            each_row(&mut p, hidden, |_, row| {
+                for (p, w) in row.iter_mut().zip(&self.head) {
+                    *p = silu_first(*p, sigmoid(*p)) * w;
+                }
+            });
+            for (block, (slope, xhat, inv_std)) in self.blocks.iter().zip(&kept).rev() {
+                let mut gu = matmul(rows, inner, hidden, &p, false, &block.down.weight, true);
+                gu.par_chunks_mut(inner).zip(slope.par_chunks(inner)).with_min_len(ROWS_PER_TASK).for_each(|(gu, slope)| {
+                    wide(|| gu.iter_mut().zip(slope).for_each(|(g, s)| *g *= s))
+                });
+                let gn = matmul(rows, hidden, inner, &gu, false, &block.up.weight, true);
+                match &block.norm {
+                    Some(norm) => each_row(&mut p, hidden, |b, row| {
+                        let at = b * hidden..(b + 1) * hidden;
+                        let (gn, xhat) = (&gn[at.clone()], &xhat[at]);
+                        let v: Vec<f32> = gn.iter().zip(&norm.gamma).map(|(g, gamma)| g * gamma).collect();
+                        let (c1, c2) = (mean(&v), mean_product(&v, xhat));
+                        let r = inv_std[b];
+                        for ((p, v), xhat) in row.iter_mut().zip(&v).zip(xhat) {
+                            *p += r * (v - c1 - xhat * c2);
+                        }
+                    }),
+                    None => p.iter_mut().zip(&gn).for_each(|(p, g)| *p += g),
+                }
+            }
+            let input_action_rows = &self.input.weight[..action_width * hidden];
+            let g_x0a = matmul(rows, action_width, hidden, &p, false, input_action_rows, true);
+            let mut eps = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+            eps.iter_mut().for_each(|g| *g *= -sigma);
+            eps
+        })
+    }
+
     fn widths(&self) -> Widths {
         let state_width = self.state.as_ref().map_or(0, |l| l.d_out);
         Widths {
@@ -723,7 +814,7 @@ impl HostBdm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{standard_normal, BdmConfig, NetConfig};
+    use crate::{standard_normal, BdmConfig, NetConfig, NoisePredictor};
     use burn::module::{Module, ModuleVisitor, Param};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -818,6 +909,33 @@ mod tests {
         check_seeds(small.clone(), 23, 5, true, false);
         check_seeds(small.clone(), 23, 6, true, true);
         check_seeds(NetConfig { layer_norm: false, ..small }, 23, 7, true, true);
+    }
+
+    #[test]
+    fn the_samplers_noise_on_the_host_is_the_tensor_paths() {
+        // `predict_noise` on plain Flex goes through the host; `Bdm::noise` stays on tensors.
+        let device = Device::flex();
+        let small = NetConfig { action_dim: 3, state_dim: 5, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, ..Default::default() };
+        for (net, seed) in [
+            (small.clone(), 8),
+            (NetConfig { layer_norm: false, ..small }, 9),
+            (NetConfig { action_dim: 2, state_dim: 0, state_width: 0, action_width: 12, fourier_features: 2, hidden: 16, blocks: 1, expansion: 2, ..Default::default() }, 10),
+            (NetConfig::default(), 11),
+        ] {
+            let bdm = Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, seed, &device).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let rows = crate::bdm::HOST_NOISE_ROWS + 5;
+            let actions = standard_normal(rows, net.action_dim, &mut rng, &device);
+            let states = (net.state_dim > 0).then(|| standard_normal(rows, net.state_dim, &mut rng, &device));
+            for t in [0.02, 0.5, 0.97] {
+                let sigma = bdm.config().schedule.sigma(t);
+                let times = Tensor::<2>::full([rows, 1], t as f32, &device);
+                let reference = host_values(bdm.noise(actions.clone(), states.clone(), times, Tensor::full([rows, 1], sigma as f32, &device), &[]));
+                let host = host_values(bdm.predict_noise(actions.clone(), states.clone(), t));
+                let worst = reference.iter().zip(&host).fold(0.0f32, |m, (a, b)| m.max((a - b).abs() / (1.0 + a.abs())));
+                assert!(worst < 1e-5, "t = {t}: largest difference {worst:.2e} ({net:?})");
+            }
+        }
     }
 
     #[test]
