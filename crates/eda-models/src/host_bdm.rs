@@ -125,6 +125,15 @@ struct BlockAdjoint {
     grad_gamma: Vec<f32>,
 }
 
+/// The time branch's values on its rows (the backward pass reads all but `te`).
+struct TimeEmbedding {
+    fourier: Vec<f32>,
+    y1: Vec<f32>,
+    sigmoid_y1: Vec<f32>,
+    h1: Vec<f32>,
+    te: Vec<f32>,
+}
+
 /// The layer widths of a [`HostBdm`].
 struct Widths {
     action_dim: usize,
@@ -259,6 +268,15 @@ fn columns(x: &[f32], width: usize, cols: core::ops::Range<usize>) -> Vec<f32> {
     x.chunks_exact(width).flat_map(|row| row[cols.clone()].iter().copied()).collect()
 }
 
+/// LayerNorm's VJP on one row, less its `1 / std` factor: `v = gamma gn`, then in place
+/// `v - mean(v) - xhat mean(v xhat)`; returns `mean(v xhat)`, which the adjoint reads.
+fn norm_vjp_row(gamma: &[f32], gn: &[f32], xhat: &[f32], v: &mut [f32]) -> f32 {
+    v.iter_mut().zip(gn.iter().zip(gamma)).for_each(|(v, (g, gamma))| *v = g * gamma);
+    let (c1, c2) = (mean(v), mean_product(v, xhat));
+    v.iter_mut().zip(xhat).for_each(|(v, xhat)| *v = *v - c1 - xhat * c2);
+    c2
+}
+
 fn mean(x: &[f32]) -> f32 {
     x.iter().sum::<f32>() / x.len() as f32
 }
@@ -339,34 +357,14 @@ impl HostBdm {
     /// it keeps only what the action-gradient reads (`silu'(u)`, LayerNorm's `xhat` and `1 / std`),
     /// and the time embedding, the same for every row, is formed once.
     pub fn noise(&self, rows: usize, noised: &[f32], states: Option<&[f32]>, t: f32, sigma: f32) -> Vec<f32> {
-        let Widths { action_dim, action: action_width, state: state_width, time: time_width, hidden, inner } = self.widths();
+        let Widths { time: time_width, hidden, inner, .. } = self.widths();
         in_pool(|| {
-            let features = time_width / 2;
-            let two_pi = (2.0 * core::f64::consts::PI) as f32;
             let mut fourier = vec![0.0f32; time_width];
-            for (j, w) in self.frequencies.iter().enumerate() {
-                let phase = t * w * two_pi;
-                fourier[j] = phase.sin();
-                fourier[features + j] = phase.cos();
-            }
-            let y1 = self.time_first.affine(&fourier, 1);
-            let h1: Vec<f32> = y1.iter().map(|&z| z * sigmoid(z)).collect();
-            let te = self.time_second.affine(&h1, 1);
+            self.fourier_row(t, &mut fourier);
+            let TimeEmbedding { te, .. } = self.time_embedding(fourier, 1);
             let za = self.action.affine(noised, rows);
-            let zs = match (&self.state, states) {
-                (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
-                (None, _) => None,
-                (Some(_), None) => panic!("this model has a state branch: pass states"),
-            };
-            let mut x0 = Vec::with_capacity(rows * hidden);
-            for b in 0..rows {
-                x0.extend_from_slice(&za[b * action_width..(b + 1) * action_width]);
-                if let Some(zs) = &zs {
-                    x0.extend_from_slice(&zs[b * state_width..(b + 1) * state_width]);
-                }
-                x0.extend_from_slice(&te);
-            }
-            let mut x = self.input.affine(&x0, rows);
+            let zs = self.state_features(states, rows);
+            let mut x = self.input.affine(&self.trunk_input(rows, &za, zs.as_deref(), &te), rows);
             // Per block: silu'(u), and LayerNorm's xhat and 1 / std where it has one.
             let mut kept = Vec::with_capacity(self.blocks.len());
             for block in &self.blocks {
@@ -397,6 +395,7 @@ impl HostBdm {
                     *p = silu_first(*p, sigmoid(*p)) * w;
                 }
             });
+            let mut v = Vec::new();
             for (block, (slope, xhat, inv_std)) in self.blocks.iter().zip(&kept).rev() {
                 let mut gu = matmul(rows, inner, hidden, &p, false, &block.down.weight, true);
                 gu.par_chunks_mut(inner).zip(slope.par_chunks(inner)).with_min_len(ROWS_PER_TASK).for_each(|(gu, slope)| {
@@ -404,25 +403,77 @@ impl HostBdm {
                 });
                 let gn = matmul(rows, hidden, inner, &gu, false, &block.up.weight, true);
                 match &block.norm {
-                    Some(norm) => each_row(&mut p, hidden, |b, row| {
-                        let at = b * hidden..(b + 1) * hidden;
-                        let (gn, xhat) = (&gn[at.clone()], &xhat[at]);
-                        let v: Vec<f32> = gn.iter().zip(&norm.gamma).map(|(g, gamma)| g * gamma).collect();
-                        let (c1, c2) = (mean(&v), mean_product(&v, xhat));
-                        let r = inv_std[b];
-                        for ((p, v), xhat) in row.iter_mut().zip(&v).zip(xhat) {
-                            *p += r * (v - c1 - xhat * c2);
-                        }
-                    }),
+                    Some(norm) => {
+                        v.resize(rows * hidden, 0.0);
+                        p.par_chunks_mut(hidden).zip(v.par_chunks_mut(hidden)).enumerate().with_min_len(ROWS_PER_TASK).for_each(|(b, (p, v))| {
+                            let at = b * hidden..(b + 1) * hidden;
+                            norm_vjp_row(&norm.gamma, &gn[at.clone()], &xhat[at], v);
+                            let r = inv_std[b];
+                            p.iter_mut().zip(v.iter()).for_each(|(p, v)| *p += r * v);
+                        })
+                    }
                     None => p.iter_mut().zip(&gn).for_each(|(p, g)| *p += g),
                 }
             }
-            let input_action_rows = &self.input.weight[..action_width * hidden];
-            let g_x0a = matmul(rows, action_width, hidden, &p, false, input_action_rows, true);
-            let mut eps = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+            let (_, mut eps) = self.through_action_branch(rows, &p);
             eps.iter_mut().for_each(|g| *g *= -sigma);
             eps
         })
+    }
+
+    /// The Fourier features `[sin(2 pi w t), cos(2 pi w t)]` of one time, into `row`.
+    fn fourier_row(&self, t: f32, row: &mut [f32]) {
+        let features = self.frequencies.len();
+        let two_pi = (2.0 * core::f64::consts::PI) as f32;
+        for (j, w) in self.frequencies.iter().enumerate() {
+            let phase = t * w * two_pi;
+            row[j] = phase.sin();
+            row[features + j] = phase.cos();
+        }
+    }
+
+    /// The time branch on `rows` rows of Fourier features: `te = Linear(silu(Linear(fourier)))`.
+    fn time_embedding(&self, fourier: Vec<f32>, rows: usize) -> TimeEmbedding {
+        let y1 = self.time_first.affine(&fourier, rows);
+        let sigmoid_y1: Vec<f32> = y1.iter().map(|&z| sigmoid(z)).collect();
+        let h1: Vec<f32> = y1.iter().zip(&sigmoid_y1).map(|(z, s)| z * s).collect();
+        let te = self.time_second.affine(&h1, rows);
+        TimeEmbedding { fourier, y1, sigmoid_y1, h1, te }
+    }
+
+    /// The state branch's features, none for a state-free model.
+    fn state_features(&self, states: Option<&[f32]>, rows: usize) -> Option<Vec<f32>> {
+        match (&self.state, states) {
+            (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
+            (None, _) => None,
+            (Some(_), None) => panic!("this model has a state branch: pass states"),
+        }
+    }
+
+    /// The trunk's input rows `[z_a, z_s, te]`, with `te` one row per input row, or one row for all.
+    fn trunk_input(&self, rows: usize, za: &[f32], zs: Option<&[f32]>, te: &[f32]) -> Vec<f32> {
+        let Widths { action: action_width, state: state_width, time: time_width, hidden, .. } = self.widths();
+        let shared = te.len() == time_width;
+        let mut x0 = vec![0.0f32; rows * hidden];
+        each_row(&mut x0, hidden, |b, row| {
+            row[..action_width].copy_from_slice(&za[b * action_width..(b + 1) * action_width]);
+            if let Some(zs) = zs {
+                row[action_width..action_width + state_width].copy_from_slice(&zs[b * state_width..(b + 1) * state_width]);
+            }
+            let t = if shared { 0 } else { b };
+            row[action_width + state_width..].copy_from_slice(&te[t * time_width..(t + 1) * time_width]);
+        });
+        x0
+    }
+
+    /// `df/da_t` from `p_0 = df/dx_0`, through the trunk input's action rows (`df/dz_a`, which
+    /// the adjoint also reads) and then the action branch: `(df/dz_a, df/da_t)`.
+    fn through_action_branch(&self, rows: usize, p0: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let Widths { action_dim, action: action_width, hidden, .. } = self.widths();
+        let input_action_rows = &self.input.weight[..action_width * hidden];
+        let g_x0a = matmul(rows, action_width, hidden, p0, false, input_action_rows, true);
+        let gradient = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+        (g_x0a, gradient)
     }
 
     fn widths(&self) -> Widths {
@@ -441,37 +492,15 @@ impl HostBdm {
     /// (none for a state-free model), times `[rows]`, one dropout mask per block (ones for
     /// none). Run it inside the rayon pool ([`HostBdm::denoising_loss_and_gradients`] does).
     pub fn forward(&self, rows: usize, noised: Vec<f32>, states: Option<Vec<f32>>, times: &[f32], masks: Vec<Vec<f32>>) -> HostForward {
-        let Widths { action: action_width, state: state_width, time: time_width, hidden, inner, .. } = self.widths();
-        let features = time_width / 2;
+        let Widths { time: time_width, hidden, inner, .. } = self.widths();
 
         // The forward pass: input branches `[Linear(a), Linear(s), time(t)]`, then the trunk.
         let za = self.action.affine(&noised, rows);
-        let zs = match (&self.state, &states) {
-            (Some(layer), Some(s)) => Some(layer.affine(s, rows)),
-            (None, _) => None,
-            (Some(_), None) => panic!("this model has a state branch: pass states"),
-        };
-        let two_pi = (2.0 * core::f64::consts::PI) as f32;
+        let zs = self.state_features(states.as_deref(), rows);
         let mut fourier = vec![0.0f32; rows * time_width];
-        each_row(&mut fourier, time_width, |b, row| {
-            for (j, w) in self.frequencies.iter().enumerate() {
-                let phase = times[b] * w * two_pi;
-                row[j] = phase.sin();
-                row[features + j] = phase.cos();
-            }
-        });
-        let y1 = self.time_first.affine(&fourier, rows);
-        let sigmoid_y1: Vec<f32> = y1.iter().map(|&z| sigmoid(z)).collect();
-        let h1: Vec<f32> = y1.iter().zip(&sigmoid_y1).map(|(z, s)| z * s).collect();
-        let te = self.time_second.affine(&h1, rows);
-        let mut x0 = vec![0.0f32; rows * hidden];
-        each_row(&mut x0, hidden, |b, row| {
-            row[..action_width].copy_from_slice(&za[b * action_width..(b + 1) * action_width]);
-            if let Some(zs) = &zs {
-                row[action_width..action_width + state_width].copy_from_slice(&zs[b * state_width..(b + 1) * state_width]);
-            }
-            row[action_width + state_width..].copy_from_slice(&te[b * time_width..(b + 1) * time_width]);
-        });
+        each_row(&mut fourier, time_width, |b, row| self.fourier_row(times[b], row));
+        let TimeEmbedding { fourier, y1, sigmoid_y1, h1, te } = self.time_embedding(fourier, rows);
+        let x0 = self.trunk_input(rows, &za, zs.as_deref(), &te);
         let mut x = self.input.affine(&x0, rows);
         let mut tapes = Vec::with_capacity(self.blocks.len());
         for (block, mask) in self.blocks.iter().zip(masks) {
@@ -519,7 +548,7 @@ impl HostBdm {
     /// The explicit action-gradient `df/da_t` of a forward pass (the VJP of
     /// [`Bdm::energy_and_gradient`]), with `p_i = df/dx_i` kept for its adjoint.
     pub fn action_gradient(&self, forward: &HostForward) -> HostActionGradient {
-        let Widths { action_dim, action: action_width, hidden, inner, .. } = self.widths();
+        let Widths { hidden, inner, .. } = self.widths();
         let HostForward { rows, tapes, x, sigmoid_x, .. } = forward;
         let rows = *rows;
         let mut p_last = vec![0.0f32; rows * hidden];
@@ -556,16 +585,10 @@ impl HostBdm {
                         .with_min_len(ROWS_PER_TASK)
                         .for_each(|(b, ((p, v), c2))| {
                             let at = b * hidden..(b + 1) * hidden;
-                            let (gn, xhat, mask) = (&gn[at.clone()], &tape.xhat[at.clone()], &tape.mask[at]);
-                            for j in 0..hidden {
-                                v[j] = gn[j] * norm.gamma[j];
-                            }
-                            let c1 = mean(v);
-                            *c2 = mean_product(v, xhat);
+                            *c2 = norm_vjp_row(&norm.gamma, &gn[at.clone()], &tape.xhat[at.clone()], v);
                             let r = tape.inv_std[b];
-                            for j in 0..hidden {
-                                v[j] = v[j] - c1 - xhat[j] * *c2;
-                                p[j] += mask[j] * r * v[j];
+                            for ((p, m), v) in p.iter_mut().zip(&tape.mask[at]).zip(v.iter()) {
+                                *p += m * r * v;
                             }
                         });
                 }
@@ -581,9 +604,7 @@ impl HostBdm {
         }
         ps.reverse();
         vjps.reverse();
-        let input_action_rows = &self.input.weight[..action_width * hidden];
-        let g_x0a = matmul(rows, action_width, hidden, &ps[0], false, input_action_rows, true);
-        let gradient = matmul(rows, action_dim, action_width, &g_x0a, false, &self.action.weight, true);
+        let (g_x0a, gradient) = self.through_action_branch(rows, &ps[0]);
         HostActionGradient { ps, vjps, g_x0a, gradient }
     }
 
