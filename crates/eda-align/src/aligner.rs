@@ -311,11 +311,17 @@ impl Aligner {
         let no_dropout = || vec![vec![1.0f32; rows * net.hidden]; net.blocks];
         let (pi, mu) = (HostBdm::of(self.policy()), HostBdm::of(&self.behavior));
         let anchored = self.config.anchor != 0.0;
-        let (forward_pi, forward_mu, gradients) = in_pool(|| {
+        // mu is frozen: without the anchor only its energies are read, from a pass with no tape.
+        let (forward_pi, energy_mu, gradients) = in_pool(|| {
             let forward_pi = pi.forward(rows, noised.clone(), states.clone(), &times, no_dropout());
-            let forward_mu = mu.forward(rows, noised, states, &times, no_dropout());
-            let gradients = anchored.then(|| (pi.action_gradient(&forward_pi), mu.action_gradient(&forward_mu)));
-            (forward_pi, forward_mu, gradients)
+            if anchored {
+                let forward_mu = mu.forward(rows, noised, states, &times, no_dropout());
+                let gradients = (pi.action_gradient(&forward_pi), mu.action_gradient(&forward_mu));
+                (forward_pi, forward_mu.energy().to_vec(), Some(gradients))
+            } else {
+                let energy_mu = mu.energy(rows, &noised, states.as_deref(), &times);
+                (forward_pi, energy_mu, None)
+            }
         });
 
         let device = n.noised.device();
@@ -323,7 +329,7 @@ impl Aligner {
         let f_pi = tensor(forward_pi.energy(), 1).require_grad();
         let grad_pi = gradients.as_ref().map(|(g, _)| tensor(g.gradient(), action_dim).require_grad());
         let leaves = gradients.as_ref().zip(grad_pi.clone()).map(|((_, g_mu), g_pi)| (g_pi, tensor(g_mu.gradient(), action_dim)));
-        let value = self.objective_from(f_pi.clone(), tensor(forward_mu.energy(), 1), leaves, batch, loss);
+        let value = self.objective_from(f_pi.clone(), tensor(&energy_mu, 1), leaves, batch, loss);
         let loss_value = value.clone().into_scalar::<f64>();
         let graph = value.backward();
         let bar = |leaf: &Tensor<2>| leaf.grad(&graph).map_or_else(|| vec![0.0; leaf.dims().iter().product()], host);

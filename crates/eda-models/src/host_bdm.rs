@@ -536,13 +536,42 @@ impl HostBdm {
             tapes.push(BlockTape { mask, xhat, inv_std, n, u, sigmoid_u, h });
         }
         let mut sigmoid_x = vec![0.0f32; x.len()];
-        sigmoid_x.par_chunks_mut(hidden).zip(x.par_chunks(hidden)).with_min_len(ROWS_PER_TASK).for_each(|(s, x)| s.iter_mut().zip(x).for_each(|(s, x)| *s = sigmoid(*x)));
+        sigmoid_x.par_chunks_mut(hidden).zip(x.par_chunks(hidden)).with_min_len(ROWS_PER_TASK).for_each(|(s, x)| wide(|| s.iter_mut().zip(x).for_each(|(s, x)| *s = sigmoid(*x))));
         let energy: Vec<f32> = x
             .par_chunks(hidden)
             .zip(sigmoid_x.par_chunks(hidden))
             .map(|(x, s)| x.iter().zip(s).zip(&self.head).map(|((x, s), w)| x * s * w).sum::<f32>() + self.head_bias)
             .collect();
         HostForward { rows, noised, states, fourier, y1, sigmoid_y1, h1, x0, tapes, x, sigmoid_x, energy }
+    }
+
+    /// The energies `f(a_t, s, t)` alone, without dropout: [`forward`](Self::forward) keeping
+    /// no tape, for a model whose gradients are not wanted (the frozen behavior model of an
+    /// alignment step). The same arithmetic, so the same bits. Run it inside the rayon pool.
+    pub fn energy(&self, rows: usize, noised: &[f32], states: Option<&[f32]>, times: &[f32]) -> Vec<f32> {
+        let Widths { time: time_width, hidden, inner, .. } = self.widths();
+        let za = self.action.affine(noised, rows);
+        let zs = self.state_features(states, rows);
+        let mut fourier = vec![0.0f32; rows * time_width];
+        each_row(&mut fourier, time_width, |b, row| self.fourier_row(times[b], row));
+        let TimeEmbedding { te, .. } = self.time_embedding(fourier, rows);
+        let mut x = self.input.affine(&self.trunk_input(rows, &za, zs.as_deref(), &te), rows);
+        for block in &self.blocks {
+            let n = match &block.norm {
+                Some(norm) => self.norm_forward(norm, &x, rows, hidden).2,
+                None => x.clone(),
+            };
+            let mut h = block.up.affine(&n, rows);
+            h.par_chunks_mut(inner).with_min_len(ROWS_PER_TASK).for_each(|h| wide(|| h.iter_mut().for_each(|u| *u *= sigmoid(*u))));
+            let mut next = matmul(rows, hidden, inner, &h, false, &block.down.weight, false);
+            each_row(&mut next, hidden, |b, row| {
+                for ((next, x), bias) in row.iter_mut().zip(&x[b * hidden..(b + 1) * hidden]).zip(&block.down.bias) {
+                    *next += x + bias;
+                }
+            });
+            x = next;
+        }
+        x.par_chunks(hidden).map(|x| x.iter().zip(&self.head).map(|(x, w)| x * sigmoid(*x) * w).sum::<f32>() + self.head_bias).collect()
     }
 
     /// The explicit action-gradient `df/da_t` of a forward pass (the VJP of
@@ -819,14 +848,16 @@ impl HostBdm {
             .enumerate()
             .with_min_len(ROWS_PER_TASK)
             .for_each(|(b, ((xhat, n), r))| {
-                let d = &d[b * hidden..(b + 1) * hidden];
-                let mu = mean(d);
-                let var = d.iter().map(|v| (v - mu) * (v - mu)).sum::<f32>() / hidden as f32;
-                *r = 1.0 / (var + self.epsilon).sqrt();
-                for j in 0..hidden {
-                    xhat[j] = (d[j] - mu) * *r;
-                    n[j] = norm.gamma[j] * xhat[j] + norm.beta[j];
-                }
+                wide(|| {
+                    let d = &d[b * hidden..(b + 1) * hidden];
+                    let mu = mean(d);
+                    let var = d.iter().map(|v| (v - mu) * (v - mu)).sum::<f32>() / hidden as f32;
+                    *r = 1.0 / (var + self.epsilon).sqrt();
+                    for (((xhat, n), d), (gamma, beta)) in xhat.iter_mut().zip(n.iter_mut()).zip(d).zip(norm.gamma.iter().zip(&norm.beta)) {
+                        *xhat = (d - mu) * *r;
+                        *n = gamma * *xhat + beta;
+                    }
+                })
             });
         (xhat, inv_std, n)
     }
@@ -956,6 +987,29 @@ mod tests {
                 let worst = reference.iter().zip(&host).fold(0.0f32, |m, (a, b)| m.max((a - b).abs() / (1.0 + a.abs())));
                 assert!(worst < 1e-5, "t = {t}: largest difference {worst:.2e} ({net:?})");
             }
+        }
+    }
+
+    #[test]
+    fn the_tape_free_energies_are_the_forward_passes_bit_for_bit() {
+        let device = Device::flex();
+        let small = NetConfig { action_dim: 3, state_dim: 5, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
+        for (net, seed) in [
+            (small.clone(), 12),
+            (NetConfig { layer_norm: false, ..small }, 13),
+            (NetConfig { action_dim: 2, state_dim: 0, state_width: 0, action_width: 12, fourier_features: 2, hidden: 16, blocks: 1, expansion: 2, dropout: 0.0, ..Default::default() }, 14),
+            (NetConfig { dropout: 0.0, ..NetConfig::default() }, 15),
+        ] {
+            let host = HostBdm::of(&Bdm::new(BdmConfig { net: net.clone(), ..Default::default() }, seed, &device).unwrap());
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let rows = 70;
+            let noised = host_values(standard_normal(rows, net.action_dim, &mut rng, &device));
+            let states = (net.state_dim > 0).then(|| host_values(standard_normal(rows, net.state_dim, &mut rng, &device)));
+            let times: Vec<f32> = (0..rows).map(|i| 0.01 + 0.98 * i as f32 / rows as f32).collect();
+            let masks = vec![vec![1.0f32; rows * net.hidden]; net.blocks];
+            let (forward, lean) = in_pool(|| (host.forward(rows, noised.clone(), states.clone(), &times, masks), host.energy(rows, &noised, states.as_deref(), &times)));
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&lean), bits(forward.energy()), "{net:?}");
         }
     }
 
