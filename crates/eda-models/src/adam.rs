@@ -4,6 +4,9 @@
 //! and two moments ([`FusedAdam`]) instead of burn's dozen tensor ops, each a pass over memory
 //! (issue 26). It computes burn's Adam expression in the same order in f32, so its results are
 //! bit for bit burn's (tested), and it keeps burn's state type, so checkpoints are unchanged.
+//! One departure: a moment that falls below f32's smallest normal number is stored as zero
+//! (`flush`), which keeps the weights burn's bit for bit (tested) and spares the CPU's slow
+//! path for subnormal numbers.
 //! Other devices use burn's own Adam.
 
 use burn::module::Module;
@@ -95,6 +98,21 @@ impl Default for FusedAdam {
     }
 }
 
+/// A moment below f32's smallest normal number, stored as zero. A dead unit's gradient is
+/// exactly zero, so its moments decay geometrically (by beta1 per step) into subnormal numbers,
+/// on which x86 CPUs take a microcode assist of ~100 cycles per operation: before this, Adam
+/// took half of a Gaussian-BC stage's time (docs/performance.md). Such a moment's update is
+/// below 1e-30, under the precision of any weight that is not itself that small, so this is
+/// burn's Adam wherever burn's moments stay normal (tested bit for bit).
+#[inline(always)]
+fn flush(moment: f32) -> f32 {
+    if moment.abs() < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        moment
+    }
+}
+
 fn values<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
     tensor.into_data().try_into_vec::<f32>().expect("Adam's parameters are f32")
 }
@@ -121,15 +139,15 @@ impl Optimizer for FusedAdam {
         let lr = lr as f32;
         if m.is_empty() {
             // burn's first step: m = g (1 - beta1), v = g^2 (1 - beta2), no decay term.
-            m = g.iter().map(|&g| g * f1).collect();
-            v = g.iter().map(|&g| (g * g) * f2).collect();
+            m = g.iter().map(|&g| flush(g * f1)).collect();
+            v = g.iter().map(|&g| flush((g * g) * f2)).collect();
             for ((p, m), v) in p.iter_mut().zip(&m).zip(&v) {
                 *p -= ((m * combined) / (v.sqrt() + eps)) * lr;
             }
         } else {
             for (((p, g), m), v) in p.iter_mut().zip(&g).zip(m.iter_mut()).zip(v.iter_mut()) {
-                *m = *m * BETA_1 + *g * f1;
-                *v = *v * BETA_2 + (*g * *g) * f2;
+                *m = flush(*m * BETA_1 + *g * f1);
+                *v = flush(*v * BETA_2 + (*g * *g) * f2);
                 *p -= ((*m * combined) / (v.sqrt() + eps)) * lr;
             }
         }
@@ -161,6 +179,28 @@ mod tests {
         }
         model.visit(&mut Collect(&mut out));
         out
+    }
+
+    /// A parameter whose gradient stops (a dead unit): after 800 steps burn's first moments
+    /// have decayed into subnormal numbers, the fused ones are zero, and the weights are still
+    /// burn's bit for bit.
+    #[test]
+    fn decayed_moments_are_stored_as_zero_and_the_weights_stay_burns() {
+        let device = Device::flex();
+        let (fused, reference) = (FusedAdam::new(), FusedAdam::new().reference);
+        let start = Tensor::<1>::from_floats([0.5, -0.25, 1e-3, 2.0], &device);
+        let first = Tensor::<1>::from_floats([1e-3, -2e-4, 5e-2, 1e-6], &device);
+        let zero = Tensor::<1>::zeros([4], &device);
+        let (mut a, mut a_state) = fused.step(1e-3, start.clone(), first.clone(), None);
+        let (mut b, mut b_state) = reference.step(1e-3, start, first, None);
+        for _ in 0..800 {
+            (a, a_state) = fused.step(1e-3, a, zero.clone(), a_state);
+            (b, b_state) = reference.step(1e-3, b, zero.clone(), b_state);
+        }
+        let first_moment = |state: Option<AdamState<1>>| values(state.expect("a state").momentum.moment_1);
+        assert!(first_moment(b_state).iter().all(|m| m.is_subnormal()), "burn's moments decayed into subnormals");
+        assert!(first_moment(a_state).iter().all(|&m| m == 0.0), "the fused moments are zero");
+        assert_eq!(values(a).iter().map(|v| v.to_bits()).collect::<Vec<_>>(), values(b).iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     }
 
     /// Ten steps of the fused update give burn's Adam's weights bit for bit (a BDM: matrices,
