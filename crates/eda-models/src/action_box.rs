@@ -16,6 +16,26 @@ pub fn clip_to_box(x: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
     x.max_pair(bound(low)).min_pair(bound(high))
 }
 
+/// [`squash_to_box`] on the host, one value at a time, with its derivative: for the policies'
+/// hand-written gradient passes.
+pub struct BoxSquash {
+    center: Vec<f32>,
+    half: Vec<f32>,
+}
+
+impl BoxSquash {
+    /// The squash into `[low, high]` (one bound per action dimension).
+    pub fn new(low: &[f32], high: &[f32]) -> Self {
+        Self { center: low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect(), half: low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect() }
+    }
+
+    /// `(tanh(raw) half_j + center_j, its derivative in raw)` in action dimension `j`.
+    pub fn at(&self, j: usize, raw: f32) -> (f32, f32) {
+        let t = raw.tanh();
+        (t * self.half[j] + self.center[j], self.half[j] * (1.0 - t * t))
+    }
+}
+
 /// Maps each column `j` of unbounded `raw` into `(low[j], high[j])` with a scaled tanh.
 pub fn squash_to_box(raw: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
     let device = raw.device();

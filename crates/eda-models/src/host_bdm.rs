@@ -867,33 +867,9 @@ impl HostBdm {
 mod tests {
     use super::*;
     use crate::{standard_normal, BdmConfig, NetConfig, NoisePredictor};
-    use burn::module::{Module, ModuleVisitor, Param};
+    use crate::gradient_agreement::worst_relative_error;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
-
-    /// Compares each parameter's written-out gradient with autodiff's, relative to the largest
-    /// entry of autodiff's, and counts the parameters with a gradient in either.
-    struct Compare<'a> {
-        autodiff: &'a GradientsParams,
-        host: &'a GradientsParams,
-        worst: f64,
-        with_gradient: (usize, usize),
-    }
-
-    impl ModuleVisitor for Compare<'_> {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let reference = self.autodiff.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
-            let written = self.host.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
-            self.with_gradient.0 += reference.is_some() as usize;
-            self.with_gradient.1 += written.is_some() as usize;
-            if let (Some(reference), Some(written)) = (reference, written) {
-                let scale = reference.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-12);
-                let error = reference.iter().zip(&written).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-                assert_eq!(reference.len(), written.len(), "gradient size");
-                self.worst = self.worst.max((error / scale) as f64);
-            }
-        }
-    }
 
     fn check(net: NetConfig, rows: usize, seed: u64) {
         let device = Device::flex().autodiff();
@@ -910,10 +886,8 @@ mod tests {
         let (host_loss, host) = HostBdm::of(&bdm).denoising_loss_and_gradients(&batch, &masks);
 
         assert!((host_loss - reference_loss).abs() <= 1e-5 * reference_loss.abs(), "loss {host_loss} against autodiff's {reference_loss}");
-        let mut compare = Compare { autodiff: &autodiff, host: &host, worst: 0.0, with_gradient: (0, 0) };
-        bdm.visit(&mut compare);
-        assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient");
-        assert!(compare.worst < 2e-5, "largest relative gradient error {:.2e} ({net:?})", compare.worst);
+        let worst = worst_relative_error(&bdm, &autodiff, &host);
+        assert!(worst < 2e-5, "largest relative gradient error {worst:.2e} ({net:?})");
     }
 
     /// Parameter gradients of `sum(c f) + sum(d g)` (energies `f`, action-gradients `g`, fixed
@@ -949,10 +923,8 @@ mod tests {
             assert!(close(action_gradient.gradient(), host_values(g)), "action-gradients");
             host.backward(&forward, gradient.then_some((&action_gradient, &d[..])), energy.then_some(&c[..]))
         });
-        let mut compare = Compare { autodiff: &autodiff, host: &written, worst: 0.0, with_gradient: (0, 0) };
-        bdm.visit(&mut compare);
-        assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient (energy {energy}, gradient {gradient})");
-        assert!(compare.worst < 2e-5, "largest relative gradient error {:.2e} (energy {energy}, gradient {gradient})", compare.worst);
+        let worst = worst_relative_error(&bdm, &autodiff, &written);
+        assert!(worst < 2e-5, "largest relative gradient error {worst:.2e} (energy {energy}, gradient {gradient})");
     }
 
     #[test]

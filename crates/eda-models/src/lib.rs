@@ -16,6 +16,8 @@ mod eps_net;
 mod error;
 mod gaussian_policy;
 mod gmm;
+#[cfg(test)]
+mod gradient_agreement;
 mod host_bdm;
 mod host_mlp;
 mod inputs;
@@ -36,7 +38,7 @@ mod training_state;
 mod trunk;
 mod twin_q;
 
-pub use action_box::{clip_to_box, is_action_box, squash_to_box};
+pub use action_box::{clip_to_box, is_action_box, squash_to_box, BoxSquash};
 pub use adam::Adam;
 pub use bdm::{Bdm, BdmConfig};
 pub use ddpm_chain::DdpmChain;

@@ -19,6 +19,7 @@ use crate::eps_net::EpsNet;
 use crate::gaussian_policy::GaussianPolicy;
 use crate::gmm::Gmm;
 use crate::host_bdm::HostBdm;
+use crate::host_mlp::host_values;
 use crate::noising::NoisedBatch;
 use crate::ModelError;
 
@@ -179,10 +180,12 @@ denoising_model!(
 );
 denoising_model!(EpsNet);
 
-/// The Gaussian and GMM baselines: maximum likelihood.
+/// The Gaussian and GMM baselines: maximum likelihood. On the Flex CPU backend the Gaussian's
+/// step forms its gradients without autodiff ([`GaussianPolicy::nll_and_gradients`]).
 macro_rules! likelihood_model {
-    ($model:ty) => {
+    ($model:ty $(, $host_step:item)?) => {
         impl BehaviorModel for $model {
+            $($host_step)?
             fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, _rng: &mut ChaCha8Rng) -> Tensor<1> {
                 self.nll(states, actions).expect("pretrain checked the dimensions")
             }
@@ -193,7 +196,19 @@ macro_rules! likelihood_model {
     };
 }
 
-likelihood_model!(GaussianPolicy);
+likelihood_model!(
+    GaussianPolicy,
+    fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError> {
+        if actions.device() != Device::flex().autodiff() {
+            let loss = self.training_loss(actions, states, rng);
+            return adam.step(self, loss);
+        }
+        let rows = actions.dims()[0];
+        let (actions, states) = (host_values(actions), states.map(host_values));
+        let (loss, grads) = self.nll_and_gradients(states.as_deref(), &actions, rows);
+        adam.apply(self, grads, loss)
+    }
+);
 likelihood_model!(Gmm);
 
 /// Trains `model` (on an autodiff `device`) for `config.steps` steps; calls `on_step(step, loss)`
