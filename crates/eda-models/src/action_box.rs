@@ -40,8 +40,7 @@ impl BoxSquash {
 pub fn squash_to_box(raw: Tensor<2>, low: &[f32], high: &[f32]) -> Tensor<2> {
     let device = raw.device();
     let n = low.len();
-    let row = |v: Vec<f32>| Tensor::<1>::from_floats(v.as_slice(), &device).reshape([1, n]);
-    let center = low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect();
-    let half = low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect();
-    raw.tanh() * row(half) + row(center)
+    let row = |v: &[f32]| Tensor::<1>::from_floats(v, &device).reshape([1, n]);
+    let BoxSquash { center, half } = BoxSquash::new(low, high);
+    raw.tanh() * row(&half) + row(&center)
 }

@@ -18,6 +18,9 @@ use crate::param_ids::with_seeded_ids;
 
 const LOG_2PI: f64 = 1.837_877_066_409_345_5;
 
+/// The range the log-std is clamped to.
+const LOG_STD_RANGE: (f32, f32) = (-5.0, 2.0);
+
 /// Sizes and action box of a [`GaussianPolicy`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -81,7 +84,7 @@ impl GaussianPolicy {
 
     /// The per-dimension log-std, clamped to `[-5, 2]`.
     pub fn log_std(&self) -> Tensor<1> {
-        self.log_std.val().clamp(-5.0, 2.0)
+        self.log_std.val().clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1)
     }
 
     /// `log pi(a | s)` per row, `[B]`.
@@ -109,7 +112,7 @@ impl GaussianPolicy {
         let input = states.map_or_else(|| vec![0.0f32; rows], <[f32]>::to_vec);
         let forward = mean_net.forward(input, rows);
         let raw = forward.output();
-        let (low_std, high_std) = (-5.0f32, 2.0f32);
+        let (low_std, high_std) = LOG_STD_RANGE;
         let free_log_std = host_values(self.log_std.val());
         let log_std: Vec<f32> = free_log_std.iter().map(|l| l.clamp(low_std, high_std)).collect();
         let inv_std: Vec<f32> = log_std.iter().map(|l| (-l).exp()).collect();

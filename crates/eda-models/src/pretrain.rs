@@ -4,6 +4,7 @@
 //! log-likelihood.
 
 use burn::module::Module;
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::gather_rows;
 use rand::SeedableRng;
@@ -134,12 +135,24 @@ pub trait BehaviorModel: Module {
     fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1>;
     /// |A| and |S| the model was built for.
     fn dims(&self) -> (usize, usize);
-    /// One Adam step on one minibatch, returning the updated model and the loss: by default
-    /// [`training_loss`](Self::training_loss) through autodiff.
+    /// [`training_loss`](Self::training_loss)'s value and parameter gradients formed without
+    /// autodiff, with the same draws from `rng`, for a model that has such a pass; none by
+    /// default. Gradients are registered on the Flex device.
+    fn host_loss_and_gradients(&self, _actions: &Tensor<2>, _states: &Option<Tensor<2>>, _rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
+        None
+    }
+    /// One Adam step on one minibatch, returning the updated model and the loss: on the Flex
+    /// CPU backend through [`host_loss_and_gradients`](Self::host_loss_and_gradients) where the
+    /// model has it, otherwise [`training_loss`](Self::training_loss) through autodiff.
     fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError>
     where
         Self: Sized,
     {
+        if actions.device() == Device::flex().autodiff() {
+            if let Some((loss, grads)) = self.host_loss_and_gradients(&actions, &states, rng) {
+                return adam.apply(self, grads, loss);
+            }
+        }
         let loss = self.training_loss(actions, states, rng);
         adam.step(self, loss)
     }
@@ -166,16 +179,11 @@ macro_rules! denoising_model {
 
 denoising_model!(
     Bdm,
-    fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError> {
-        if actions.device() != Device::flex().autodiff() {
-            let loss = self.training_loss(actions, states, rng);
-            return adam.step(self, loss);
-        }
+    fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
         // The same draws, in the same order, as `training_loss`.
-        let batch = NoisedBatch::draw(actions, states, &self.config().schedule, rng);
+        let batch = NoisedBatch::draw(actions.clone(), states.clone(), &self.config().schedule, rng);
         let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-        let (loss, grads) = HostBdm::of(&self).denoising_loss_and_gradients(&batch, &masks);
-        adam.apply(self, grads, loss)
+        Some(HostBdm::of(self).denoising_loss_and_gradients(&batch, &masks))
     }
 );
 denoising_model!(EpsNet);
@@ -198,15 +206,9 @@ macro_rules! likelihood_model {
 
 likelihood_model!(
     GaussianPolicy,
-    fn training_step(self, adam: &mut Adam, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Result<(Self, f64), ModelError> {
-        if actions.device() != Device::flex().autodiff() {
-            let loss = self.training_loss(actions, states, rng);
-            return adam.step(self, loss);
-        }
-        let rows = actions.dims()[0];
-        let (actions, states) = (host_values(actions), states.map(host_values));
-        let (loss, grads) = self.nll_and_gradients(states.as_deref(), &actions, rows);
-        adam.apply(self, grads, loss)
+    fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, _rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
+        let states = states.clone().map(host_values);
+        Some(self.nll_and_gradients(states.as_deref(), &host_values(actions.clone()), actions.dims()[0]))
     }
 );
 likelihood_model!(Gmm);
