@@ -3,7 +3,7 @@
 
 use burn::tensor::{Device, Tensor, TensorData};
 
-use crate::CriticError;
+use crate::{CriticError, HostCritic};
 
 /// A learned action value.
 pub trait Critic {
@@ -12,6 +12,12 @@ pub trait Critic {
 
     /// `Q(s, a)` for each row, `[B]`, from `states` `[B, |S|]` and `actions` `[B, |A|]`.
     fn q(&self, states: Tensor<2>, actions: Tensor<2>) -> Tensor<1>;
+
+    /// The same `Q` on the host, for loops that differentiate it in the action without an
+    /// autodiff graph; None for a critic without one (those loops then use autodiff).
+    fn host(&self) -> Option<HostCritic> {
+        None
+    }
 
     /// `Q(s, a)` on row-major slices, evaluated in chunks of `chunk` rows on `device`.
     fn q_values(&self, states: &[f32], actions: &[f32], chunk: usize, device: &Device) -> Result<Vec<f32>, CriticError> {

@@ -8,14 +8,15 @@
 //! instead; that is the one difference in kind, and it is why the column is named
 //! "Diffusion-QL's policy on the IQL critic" wherever it is compared with the paper.
 
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, Transitions};
-use eda_models::{Adam, DdpmChain, EpsNet, LearningRateDecay, NoisePredictor, TrainingCheckpoint, TrainingLoop};
+use eda_models::{in_pool, squared_error_gradient, Adam, DdpmChain, EpsNet, HostEpsNet, LearningRateDecay, NoisePredictor, TrainingCheckpoint, TrainingLoop};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{Critic, CriticError};
+use crate::{Critic, CriticError, HostCritic};
 
 /// Diffusion-QL's chain, weight and budget (defaults: its locomotion settings; `steps` is its
 /// 2000 epochs x 1000).
@@ -96,6 +97,43 @@ pub fn diffusion_ql_loss(
     bc + q_loss * eta
 }
 
+/// (DQL) [`diffusion_ql_loss`] on host buffers (`states` `[rows, |S|]`, `actions` `[rows, |A|]`)
+/// with its gradient for every parameter of `policy`: the same draws from `rng` in the same
+/// order and the same loss up to float rounding (tested), without an autodiff graph. The
+/// chain's backward pass carries `dL_q/da_0` down all `T` steps (issue 26).
+#[allow(clippy::too_many_arguments)]
+pub fn diffusion_ql_loss_and_gradients(
+    policy: &HostEpsNet,
+    chain: &DdpmChain,
+    critic: &HostCritic,
+    states: &[f32],
+    actions: &[f32],
+    eta: f64,
+    (low, high): (&[f32], &[f32]),
+    rng: &mut (impl Rng + Send),
+) -> (f64, GradientsParams) {
+    let rows = actions.len() / low.len();
+    in_pool(|| {
+        let mut grads = GradientsParams::new();
+        let (noised, times, eps) = chain.host_noise(actions, rows, rng);
+        let forward = policy.forward(rows, noised, Some(states.to_vec()), &times, None);
+        let (bc, bc_bar) = squared_error_gradient(forward.output(), &eps, rows, false);
+        policy.backward(&forward, &bc_bar, &mut grads);
+        if eta == 0.0 {
+            return (bc, grads);
+        }
+        let (a0, tape) = chain.host_sample(policy, Some(states), rows, low, high, rng);
+        let (q, q_gradient) = critic.q_and_action_gradient(states, &a0, rows);
+        let mean = |values: &mut dyn Iterator<Item = f64>| values.sum::<f64>() / rows as f64;
+        let (mean_q, mean_abs_q) = (mean(&mut q.iter().map(|&q| q as f64)), mean(&mut q.iter().map(|&q| q.abs() as f64)));
+        // L_q = -mean(Q) / sg(mean |Q|): each row's Q has weight -1 / (rows mean |Q|).
+        let weight = (-eta / (rows as f64 * mean_abs_q)) as f32;
+        let a0_bar: Vec<f32> = q_gradient.iter().map(|g| g * weight).collect();
+        chain.host_backward(policy, &tape, &a0_bar, &mut grads);
+        (bc - eta * mean_q / mean_abs_q, grads)
+    })
+}
+
 /// Trains `policy` (on an autodiff `device`) on `data` against a frozen `critic` (on the same
 /// device; its parameters are not stepped); `on_step(step, loss)` after each step; resumable
 /// like [`crate::train_iql`], with the same trajectory as an uninterrupted run.
@@ -126,13 +164,77 @@ pub fn train_diffusion_ql(
         });
     }
     let chain = config.chain();
+    // On the Flex CPU backend the step runs on the host where the critic has a host path.
+    let host_critic = if *device == Device::flex().autodiff() { critic.host() } else { None };
     let run = TrainingLoop { steps: config.steps, rows: data.len(), batch_size: config.batch_size, seed, learning_rate: config.learning_rate, device, checkpoint };
     let update = |policy: EpsNet, adam: &mut Adam, rng: &mut ChaCha8Rng, step: usize, rows: &[usize]| {
         adam.set_learning_rate(config.decay.rate(config.learning_rate, step, config.steps));
         let b = rows.len();
-        let matrix = |values: &[f32], width: usize| Tensor::<2>::from_data(TensorData::new(gather_rows(values, width, rows), [b, width]), device);
-        let loss = diffusion_ql_loss(&policy, &chain, critic, matrix(data.observations(), s), matrix(data.actions(), a), config.eta, action_box, rng);
+        let (states, actions) = (gather_rows(data.observations(), s, rows), gather_rows(data.actions(), a, rows));
+        if let Some(host_critic) = &host_critic {
+            let (loss, grads) = diffusion_ql_loss_and_gradients(&HostEpsNet::of(&policy), &chain, host_critic, &states, &actions, config.eta, action_box, rng);
+            return adam.apply(policy, grads, loss).map_err(CriticError::from);
+        }
+        let matrix = |values: Vec<f32>, width: usize| Tensor::<2>::from_data(TensorData::new(values, [b, width]), device);
+        let loss = diffusion_ql_loss(&policy, &chain, critic, matrix(states, s), matrix(actions, a), config.eta, action_box, rng);
         adam.step(policy, loss).map_err(CriticError::from)
     };
     run.run(policy, ChaCha8Rng::seed_from_u64(seed), update, on_step)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::module::{Module, ModuleVisitor, Param};
+    use eda_models::{standard_normal, EpsNetConfig, NetConfig};
+
+    use crate::{Iql, IqlNetConfig};
+
+    /// The largest relative error of `host`'s gradients over `model`'s parameters, against
+    /// autodiff's, and how many parameters each gives a gradient.
+    struct Compare<'a>(&'a GradientsParams, &'a GradientsParams, f32, usize, usize);
+
+    impl ModuleVisitor for Compare<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let values = |g: &GradientsParams| g.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
+            let (reference, written) = (values(self.0), values(self.1));
+            self.3 += reference.is_some() as usize;
+            self.4 += written.is_some() as usize;
+            if let (Some(reference), Some(written)) = (reference, written) {
+                let scale = reference.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-12);
+                self.2 = self.2.max(reference.iter().zip(&written).fold(0.0f32, |m, (a, b)| m.max((a - b).abs())) / scale);
+            }
+        }
+    }
+
+    /// (DQL) on the host against autodiff's [`diffusion_ql_loss`] on a random IQL critic, with a
+    /// box that clips some of the chain's actions: the same loss and every parameter's gradient
+    /// to float rounding, at eta 1 and (the BC term alone) at eta 0. A Q gradient through the
+    /// wrong network of the twin, a missing normaliser or a sign error would fail it.
+    #[test]
+    fn the_host_loss_and_gradients_are_autodiffs() {
+        let device = Device::flex().autodiff();
+        let (state_dim, action_dim, rows) = (4, 3, 48);
+        let net = NetConfig { action_dim, state_dim, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
+        let chain = DdpmChain::diffusion_ql(5);
+        let policy = EpsNet::new(EpsNetConfig { net, schedule: chain.schedule }, 3, &device).unwrap();
+        let critic = Iql::new(IqlNetConfig { state_dim, action_dim, hidden: vec![24, 24] }, 4, &device).unwrap().no_grad();
+        let (low, high) = (vec![-1.0f32; action_dim], vec![1.0f32; action_dim]);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let states = standard_normal(rows, state_dim, &mut rng, &device);
+        let actions = standard_normal(rows, action_dim, &mut rng, &device).clamp(-1.0, 1.0);
+        let host = |t: &Tensor<2>| t.clone().into_data().iter::<f32>().collect::<Vec<f32>>();
+        for eta in [0.0, 1.0] {
+            let mut draws = rng.clone();
+            let loss = diffusion_ql_loss(&policy, &chain, &critic, states.clone(), actions.clone(), eta, (&low, &high), &mut rng);
+            let reference = loss.clone().into_scalar::<f64>();
+            let autodiff = GradientsParams::from_grads(loss.backward(), &policy);
+            let (written_loss, written) = diffusion_ql_loss_and_gradients(&HostEpsNet::of(&policy), &chain, &critic.host().unwrap(), &host(&states), &host(&actions), eta, (&low, &high), &mut draws);
+            assert!((written_loss - reference).abs() <= 1e-5 * (1.0 + reference.abs()), "eta {eta}: loss {written_loss} against {reference}");
+            let mut compare = Compare(&autodiff, &written, 0.0, 0, 0);
+            policy.visit(&mut compare);
+            assert_eq!(compare.3, compare.4, "eta {eta}: the same parameters get a gradient");
+            assert!(compare.2 < 1e-4, "eta {eta}: largest relative gradient error {:.2e}", compare.2);
+        }
+    }
 }

@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::Critic;
+use crate::{Critic, HostCritic};
 
 /// Shapes of an [`Iql`] critic.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -101,8 +101,15 @@ impl Critic for Iql {
         (self.config.state_dim, self.config.action_dim)
     }
 
+    /// The target networks' `min(Q1, Q2)`, differentiable in the action (Diffusion-QL's policy
+    /// loss needs `dQ/da`; the target networks' own weights get no gradient from it, as a
+    /// frozen critic's should not, when the module is [`no_grad`](burn::module::Module::no_grad)).
     fn q(&self, states: Tensor<2>, actions: Tensor<2>) -> Tensor<1> {
-        self.target_min(states, actions)
+        self.q_target.min(states, actions)
+    }
+
+    fn host(&self) -> Option<HostCritic> {
+        Some(HostCritic::of(&self.q_target, self.config.state_dim))
     }
 }
 

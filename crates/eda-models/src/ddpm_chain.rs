@@ -9,12 +9,14 @@
 //! [`VpSchedule`] `{0.1, 10}` at `t_i = i / T` (`alpha_bar_i = alpha(t_i)^2`). So the chain is
 //! that schedule on a grid, and the net is told the time `t_i`.
 
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor};
 use rand::Rng;
 
 use crate::action_box::clip_to_box;
+use crate::host_eps_net::{HostEpsForward, HostEpsNet};
 use crate::noise_predictor::NoisePredictor;
-use crate::noising::{standard_normal, NoisedBatch};
+use crate::noising::{standard_normal, standard_normal_values, NoisedBatch};
 use crate::schedule::VpSchedule;
 
 /// A `T`-step DDPM chain on a VP schedule.
@@ -84,6 +86,102 @@ impl DdpmChain {
             x = self.step(net, x, states.clone(), i, low, high, rng, device);
         }
         clip_to_box(x, low, high)
+    }
+}
+
+/// A chain run on the host ([`DdpmChain::host_sample`]) with what its backward pass needs:
+/// per step (`T` first) its net's forward pass and which entries of its `a_0` estimate the box
+/// left unchanged, and the same for the final clip.
+pub struct HostChainTape {
+    steps: Vec<(HostEpsForward, Vec<bool>)>,
+    inside: Vec<bool>,
+}
+
+/// The coefficients of step `i`: `sqrt(1 - alpha_bar_i)` and `sqrt(alpha_bar_i)` of the `a_0`
+/// estimate, the posterior mean's `c0` and `ci`, and the posterior std (0 at the last step), in
+/// f32 as the tensor path's scalars are.
+struct StepCoefficients {
+    noise: f32,
+    signal: f32,
+    c0: f32,
+    ci: f32,
+    std: f32,
+}
+
+impl DdpmChain {
+    fn coefficients(&self, i: usize) -> StepCoefficients {
+        let (bar, bar_prev) = (self.alpha_bar(i), self.alpha_bar(i - 1));
+        let beta = 1.0 - bar / bar_prev;
+        let std = if i == 1 { 0.0 } else { (beta * (1.0 - bar_prev) / (1.0 - bar)).sqrt() };
+        StepCoefficients {
+            noise: (1.0 - bar).sqrt() as f32,
+            signal: bar.sqrt() as f32,
+            c0: (bar_prev.sqrt() * beta / (1.0 - bar)) as f32,
+            ci: ((1.0 - beta).sqrt() * (1.0 - bar_prev) / (1.0 - bar)) as f32,
+            std: std as f32,
+        }
+    }
+
+    /// [`noise`](Self::noise) on host buffers (`actions` `[rows, |A|]`), with the same draws in
+    /// the same order: `(a_i, t_i per row, eps)`.
+    pub fn host_noise(&self, actions: &[f32], rows: usize, rng: &mut impl Rng) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let action_dim = actions.len() / rows;
+        let times: Vec<f64> = (0..rows).map(|_| self.time(rng.random_range(1..=self.steps))).collect();
+        let eps = standard_normal_values(actions.len(), rng);
+        let mut noised = vec![0.0f32; actions.len()];
+        for (b, &t) in times.iter().enumerate() {
+            let (alpha, sigma) = (self.schedule.alpha(t) as f32, self.schedule.sigma(t) as f32);
+            for j in b * action_dim..(b + 1) * action_dim {
+                noised[j] = actions[j] * alpha + eps[j] * sigma;
+            }
+        }
+        (noised, times.iter().map(|&t| t as f32).collect(), eps)
+    }
+
+    /// [`sample`](Self::sample) on the host, with the same draws from `rng` in the same order,
+    /// keeping the tape for [`host_backward`](Self::host_backward). Run it inside the rayon pool.
+    pub fn host_sample(&self, net: &HostEpsNet, states: Option<&[f32]>, rows: usize, low: &[f32], high: &[f32], rng: &mut impl Rng) -> (Vec<f32>, HostChainTape) {
+        let action_dim = low.len();
+        let mut x = standard_normal_values(rows * action_dim, rng);
+        let mut steps = Vec::with_capacity(self.steps);
+        for i in (1..=self.steps).rev() {
+            let StepCoefficients { noise, signal, c0, ci, std } = self.coefficients(i);
+            let forward = net.forward(rows, x.clone(), states.map(<[f32]>::to_vec), &vec![self.time(i) as f32; rows], None);
+            let mut inside = vec![false; x.len()];
+            let mut next = vec![0.0f32; x.len()];
+            for (k, (x, eps)) in x.iter().zip(forward.output()).enumerate() {
+                let (low, high) = (low[k % action_dim], high[k % action_dim]);
+                let raw = (x - eps * noise) / signal;
+                inside[k] = raw >= low && raw <= high;
+                next[k] = raw.max(low).min(high) * c0 + x * ci;
+            }
+            if i > 1 {
+                let z = standard_normal_values(next.len(), rng);
+                next.iter_mut().zip(z).for_each(|(x, z)| *x += z * std);
+            }
+            steps.push((forward, inside));
+            x = next;
+        }
+        let inside = x.iter().enumerate().map(|(k, v)| *v >= low[k % action_dim] && *v <= high[k % action_dim]).collect();
+        let actions = x.iter().enumerate().map(|(k, v)| v.max(low[k % action_dim]).min(high[k % action_dim])).collect();
+        (actions, HostChainTape { steps, inside })
+    }
+
+    /// The backward pass of a loss through a [`host_sample`](Self::host_sample) run, from its
+    /// gradient at the chain's output (`actions_bar`, `[rows, |A|]`): the net's parameter
+    /// gradients summed over the steps, added into `grads`. A clip passes no gradient where it
+    /// changed the value. Run it inside the rayon pool.
+    pub fn host_backward(&self, net: &HostEpsNet, tape: &HostChainTape, actions_bar: &[f32], grads: &mut GradientsParams) {
+        let mut g: Vec<f32> = actions_bar.iter().zip(&tape.inside).map(|(g, inside)| if *inside { *g } else { 0.0 }).collect();
+        // The steps from the last (i = 1) back to the first (i = T): `g` is the gradient at
+        // the step's output, `a_{i-1} = c0 clip((a_i - noise eps) / signal) + ci a_i (+ std z)`.
+        for (i, (forward, inside)) in (1..=self.steps).zip(tape.steps.iter().rev()) {
+            let StepCoefficients { noise, signal, c0, ci, .. } = self.coefficients(i);
+            let raw_bar: Vec<f32> = g.iter().zip(inside).map(|(g, inside)| if *inside { c0 * g } else { 0.0 }).collect();
+            let eps_bar: Vec<f32> = raw_bar.iter().map(|r| -r * noise / signal).collect();
+            let through_net = net.backward(forward, &eps_bar, grads);
+            g = g.iter().zip(&raw_bar).zip(through_net).map(|((g, r), n)| ci * g + r / signal + n).collect();
+        }
     }
 }
 
@@ -173,5 +271,47 @@ mod tests {
         assert!((chain_moments(&DdpmChain::diffusion_ql(5), m, s).1 - 0.0715).abs() < 1e-3);
         let (mean, std) = chain_moments(&DdpmChain::diffusion_ql(5000), m, s);
         assert!((mean - m).abs() < 1e-3 && (std - s).abs() < 1e-3, "5000 steps: {mean}, {std}");
+    }
+
+    /// A loss through the whole chain, `sum(w . clip(a_0)^2) + sum(v . a_0)` for fixed random
+    /// `w`, `v`, on a trained-looking net (random weights): the host's run draws the same noise
+    /// and gives the same actions, and its backward pass the parameter gradients autodiff takes
+    /// through all five steps, their clips included. A step left out of the backward pass, a
+    /// wrong coefficient or a clip that passes gradient where it cut would fail it.
+    #[test]
+    fn the_host_chain_backpropagates_as_autodiff() {
+        use crate::gradient_agreement::worst_relative_error;
+        use crate::host_mlp::host_values;
+        use crate::{EpsNet, EpsNetConfig, HostEpsNet, NetConfig};
+        let net = NetConfig { action_dim: 3, state_dim: 4, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
+        let device = Device::flex().autodiff();
+        let model = EpsNet::new(EpsNetConfig { net: net.clone(), schedule: DdpmChain::diffusion_ql_schedule() }, 11, &device).unwrap();
+        let chain = DdpmChain::diffusion_ql(5);
+        let (rows, low, high) = (37, [-1.2f32, -1.6, -1.4], [1.2f32, 1.6, 1.5]);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let states = standard_normal(rows, net.state_dim, &mut rng, &device);
+        let w = standard_normal(rows, net.action_dim, &mut rng, &device);
+        let v = standard_normal(rows, net.action_dim, &mut rng, &device);
+
+        let mut draws = rng.clone();
+        let actions = chain.sample(&model, Some(states.clone()), rows, &low, &high, &mut rng, &device);
+        let loss = (actions.clone().square() * w.clone()).sum() + (actions.clone() * v.clone()).sum();
+        let autodiff = burn::optim::GradientsParams::from_grads(loss.backward(), &model);
+
+        let host = HostEpsNet::of(&model);
+        let states = host_values(states);
+        let mut written = burn::optim::GradientsParams::new();
+        let (host_actions, reference) = crate::in_pool(|| {
+            let (a, tape) = chain.host_sample(&host, Some(&states), rows, &low, &high, &mut draws);
+            let (w, v) = (host_values(w), host_values(v));
+            let a_bar: Vec<f32> = a.iter().zip(w.iter().zip(&v)).map(|(a, (w, v))| 2.0 * w * a + v).collect();
+            chain.host_backward(&host, &tape, &a_bar, &mut written);
+            (a, host_values(actions))
+        });
+        let clipped = reference.iter().enumerate().filter(|(k, a)| **a == low[k % 3] || **a == high[k % 3]).count();
+        assert!(clipped > 0 && clipped < reference.len() / 2, "the test's box clips some actions ({clipped})");
+        assert!(host_actions.iter().zip(&reference).all(|(a, b)| (a - b).abs() <= 1e-5), "the host's chain samples other actions");
+        let worst = worst_relative_error(&model, &autodiff, &written);
+        assert!(worst < 1e-4, "largest relative gradient error {worst:.2e}");
     }
 }

@@ -31,9 +31,9 @@ pub struct EpsNetConfig {
 /// A plain noise-prediction network `eps_theta(a_t, s, t)`.
 #[derive(Module, Debug)]
 pub struct EpsNet {
-    inputs: InputBranches,
-    trunk: Trunk,
-    head: Dense,
+    pub(crate) inputs: InputBranches,
+    pub(crate) trunk: Trunk,
+    pub(crate) head: Dense,
     #[module(skip)]
     config: EpsNetConfig,
 }

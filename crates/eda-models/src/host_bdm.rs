@@ -14,6 +14,8 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rayon::prelude::*;
 
 use crate::bdm::Bdm;
+use crate::inputs::InputBranches;
+use crate::trunk::Trunk;
 use crate::host_mlp::{host_values, product, product_into, HostLayer};
 use crate::noising::NoisedBatch;
 
@@ -70,6 +72,11 @@ impl HostForward {
     /// The energies `f(a_t, s, t)`, one per row.
     pub fn energy(&self) -> &[f32] {
         &self.energy
+    }
+
+    /// The trunk's last pre-activation `x_L` and its sigmoid, `[rows, hidden]` each.
+    pub(crate) fn trunk_output(&self) -> (&[f32], &[f32]) {
+        (&self.x, &self.sigmoid_x)
     }
 }
 
@@ -170,7 +177,7 @@ fn denoising_loss_gradient(g: &[f32], sigma: &[f32], eps: &[f32], rows: usize) -
 
 /// `1 / (1 + exp(-z))`, with an exp the compiler vectorises ([`exp`]).
 #[inline(always)]
-fn sigmoid(z: f32) -> f32 {
+pub(crate) fn sigmoid(z: f32) -> f32 {
     1.0 / (1.0 + exp(-z))
 }
 
@@ -194,7 +201,7 @@ fn exp(x: f32) -> f32 {
 }
 
 /// `silu'(z)` from `s = sigmoid(z)`.
-fn silu_first(z: f32, s: f32) -> f32 {
+pub(crate) fn silu_first(z: f32, s: f32) -> f32 {
     s * (1.0 + z * (1.0 - s))
 }
 
@@ -205,7 +212,7 @@ fn silu_second(z: f32, s: f32) -> f32 {
 
 /// `lhs [m, k] x rhs [k, n]`, an operand flagged `_t` being stored transposed (row-major
 /// `[k, m]` or `[n, k]`).
-fn matmul(m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) -> Vec<f32> {
+pub(crate) fn matmul(m: usize, n: usize, k: usize, lhs: &[f32], lhs_t: bool, rhs: &[f32], rhs_t: bool) -> Vec<f32> {
     let (lhs_rs, lhs_cs) = if lhs_t { (1, m as isize) } else { (k as isize, 1) };
     let (rhs_rs, rhs_cs) = if rhs_t { (1, k as isize) } else { (n as isize, 1) };
     product(m, n, k, lhs, lhs_rs, lhs_cs, rhs, rhs_rs, rhs_cs)
@@ -219,7 +226,7 @@ fn matmul_into(dst: &mut [f32], accumulate: bool, m: usize, n: usize, k: usize, 
 }
 
 /// Runs `f(row, out_row)` over the `width`-wide rows of `out`, spread over the rayon pool.
-fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
+pub(crate) fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
     out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| wide(|| f(b, row)));
 }
 
@@ -242,7 +249,7 @@ fn wide<R>(kernel: impl FnOnce() -> R) -> R {
 }
 
 /// The sum of the rows of `x` (`width` wide).
-fn column_sums(x: &[f32], width: usize) -> Vec<f32> {
+pub(crate) fn column_sums(x: &[f32], width: usize) -> Vec<f32> {
     let mut sums = vec![0.0f32; width];
     for row in x.chunks_exact(width) {
         for (acc, v) in sums.iter_mut().zip(row) {
@@ -287,23 +294,34 @@ fn mean_product(x: &[f32], y: &[f32]) -> f32 {
 
 impl HostLayer {
     /// `x W + b` for `rows` rows of `x`.
-    fn affine(&self, x: &[f32], rows: usize) -> Vec<f32> {
+    pub(crate) fn affine(&self, x: &[f32], rows: usize) -> Vec<f32> {
         let mut y = matmul(rows, self.d_out, self.d_in, x, false, &self.weight, false);
         each_row(&mut y, self.d_out, |_, row| row.iter_mut().zip(&self.bias).for_each(|(y, b)| *y += b));
         y
     }
 }
 
-fn register<const D: usize>(grads: &mut GradientsParams, id: ParamId, values: Vec<f32>, shape: [usize; D]) {
+/// Registers `values` as `id`'s gradient, added to one already there (a parameter that several
+/// passes reach, as every step of Diffusion-QL's chain reaches its net's).
+pub(crate) fn register<const D: usize>(grads: &mut GradientsParams, id: ParamId, mut values: Vec<f32>, shape: [usize; D]) {
+    if let Some(earlier) = grads.remove::<D>(id) {
+        values.iter_mut().zip(earlier.into_data().iter::<f32>()).for_each(|(v, e)| *v += e);
+    }
     grads.register(id, Tensor::<D>::from_data(TensorData::new(values, shape), &Device::flex()));
 }
 
 impl HostBdm {
     /// A copy of `bdm`'s current weights.
     pub fn of(bdm: &Bdm) -> Self {
-        let branches = &bdm.inputs;
-        let blocks = bdm
-            .trunk
+        let (head_weight, head_bias) = bdm.head.params();
+        let head = (host_values(head_weight.val()), host_values(head_bias.val())[0], (head_weight.id, head_bias.id));
+        Self::from_parts(&bdm.inputs, &bdm.trunk, bdm.config().net.layer_norm_eps, head)
+    }
+
+    /// The input branches and trunk of a diffusion net, with the energy head `(weight column,
+    /// bias, ids)`: zeros for a net whose own head reads the trunk ([`crate::HostEpsNet`]).
+    pub(crate) fn from_parts(branches: &InputBranches, trunk: &Trunk, layer_norm_eps: f64, (head, head_bias, head_ids): (Vec<f32>, f32, (ParamId, ParamId))) -> Self {
+        let blocks = trunk
             .blocks
             .iter()
             .map(|block| HostBlock {
@@ -316,19 +334,18 @@ impl HostBdm {
                 down: HostLayer::of(&block.down),
             })
             .collect();
-        let (head_weight, head_bias) = bdm.head.params();
         Self {
             action: HostLayer::of(&branches.action),
             state: branches.state.as_ref().map(HostLayer::of),
             frequencies: host_values(branches.time.frequencies.val()),
             time_first: HostLayer::of(&branches.time.first),
             time_second: HostLayer::of(&branches.time.second),
-            input: HostLayer::of(&bdm.trunk.input),
+            input: HostLayer::of(&trunk.input),
             blocks,
-            head: host_values(head_weight.val()),
-            head_bias: host_values(head_bias.val())[0],
-            head_ids: (head_weight.id, head_bias.id),
-            epsilon: bdm.config().net.layer_norm_eps as f32,
+            head,
+            head_bias,
+            head_ids,
+            epsilon: layer_norm_eps as f32,
         }
     }
 
@@ -643,8 +660,8 @@ impl HostBdm {
     /// under the parameters' ids (for [`crate::Adam::apply`]). A parameter the loss does not
     /// reach gets none, as with autodiff. Run it inside the rayon pool.
     pub fn backward(&self, forward: &HostForward, through_gradient: Option<(&HostActionGradient, &[f32])>, energy_bar: Option<&[f32]>) -> GradientsParams {
-        let Widths { action_dim, action: action_width, state: state_width, time: time_width, hidden, inner } = self.widths();
-        let HostForward { rows, noised, states, fourier, y1, sigmoid_y1, h1, x0, tapes, x, sigmoid_x, .. } = forward;
+        let Widths { action_dim, action: action_width, hidden, inner, .. } = self.widths();
+        let HostForward { rows, tapes, x, sigmoid_x, .. } = forward;
         let rows = *rows;
         let mut grads = GradientsParams::new();
         let mut grad_action = vec![0.0f32; action_dim * action_width];
@@ -752,8 +769,30 @@ impl HostBdm {
             });
         }
         register(&mut grads, self.head_ids.0, grad_head, [hidden, 1]);
+        self.backward_from(forward, x_bar, adjoints, (grad_action, grad_input), &mut grads);
+        grads
+    }
 
-        // The backward pass through the forward pass, seeded by the adjoints above.
+    /// The backward pass below the head from `x_bar` (the loss's gradient at `x_L`) without an
+    /// action-gradient: every gradient below the head added into `grads`, and the gradient at the
+    /// noised actions, `[rows, |A|]` (for a net whose own head reads the trunk).
+    pub(crate) fn backward_to_actions(&self, forward: &HostForward, x_bar: Vec<f32>, grads: &mut GradientsParams) -> Vec<f32> {
+        let Widths { action_dim, action: action_width, hidden, .. } = self.widths();
+        let no_adjoints = (0..self.blocks.len()).map(|_| None).collect();
+        let za_bar = self.backward_from(forward, x_bar, no_adjoints, (vec![0.0f32; action_dim * action_width], vec![0.0f32; hidden * hidden]), grads);
+        matmul(forward.rows, action_dim, action_width, &za_bar, false, &self.action.weight, true)
+    }
+
+    /// The backward pass through the forward pass below the head, from `x_bar`, the loss's
+    /// gradient at the trunk's last pre-activation `x_L`, seeded by the action-gradient's block
+    /// `adjoints` (all None without one) and its partial gradients of the action branch's and the
+    /// trunk input's weights (zeros without one). Registers every gradient below the head into
+    /// `grads` (added to any already there) and returns the gradient at the action branch's
+    /// output `z_a`, `[rows, action width]`.
+    fn backward_from(&self, forward: &HostForward, mut x_bar: Vec<f32>, adjoints: Vec<Option<BlockAdjoint>>, (mut grad_action, mut grad_input): (Vec<f32>, Vec<f32>), grads: &mut GradientsParams) -> Vec<f32> {
+        let Widths { action_dim, action: action_width, state: state_width, time: time_width, hidden, inner } = self.widths();
+        let HostForward { rows, noised, states, fourier, y1, sigmoid_y1, h1, x0, tapes, .. } = forward;
+        let rows = *rows;
         for (block, (tape, adjoint)) in self.blocks.iter().zip(tapes.iter().zip(adjoints)).rev() {
             let h_bar = matmul(rows, inner, hidden, &x_bar, false, &block.down.weight, true);
             let (mut u_bar, mut grad_up, mut grad_down, mut grad_gamma, xhat_bar, inv_std_bar) = match adjoint {
@@ -774,8 +813,8 @@ impl HostBdm {
             let d_bar = match &block.norm {
                 Some(norm) => {
                     column_dot(&n_bar, &tape.xhat, hidden).iter().zip(grad_gamma.iter_mut()).for_each(|(g, acc)| *acc += g);
-                    register(&mut grads, norm.ids.0, grad_gamma, [hidden]);
-                    register(&mut grads, norm.ids.1, column_sums(&n_bar, hidden), [hidden]);
+                    register(grads, norm.ids.0, grad_gamma, [hidden]);
+                    register(grads, norm.ids.1, column_sums(&n_bar, hidden), [hidden]);
                     let mut d_bar = vec![0.0f32; rows * hidden];
                     each_row(&mut d_bar, hidden, |b, row| {
                         let at = b * hidden..(b + 1) * hidden;
@@ -805,36 +844,36 @@ impl HostBdm {
                     row[j] += tape.mask[i] * d_bar[i];
                 }
             });
-            register(&mut grads, block.up.ids.0, grad_up, [hidden, inner]);
-            register(&mut grads, block.up.ids.1, grad_up_bias, [inner]);
-            register(&mut grads, block.down.ids.0, grad_down, [inner, hidden]);
-            register(&mut grads, block.down.ids.1, grad_down_bias, [hidden]);
+            register(grads, block.up.ids.0, grad_up, [hidden, inner]);
+            register(grads, block.up.ids.1, grad_up_bias, [inner]);
+            register(grads, block.down.ids.0, grad_down, [inner, hidden]);
+            register(grads, block.down.ids.1, grad_down_bias, [hidden]);
         }
-        matmul_into(&mut grad_input, true, hidden, hidden, rows, &x0, true, &x_bar, false);
-        register(&mut grads, self.input.ids.0, grad_input, [hidden, hidden]);
-        register(&mut grads, self.input.ids.1, column_sums(&x_bar, hidden), [hidden]);
+        matmul_into(&mut grad_input, true, hidden, hidden, rows, x0, true, &x_bar, false);
+        register(grads, self.input.ids.0, grad_input, [hidden, hidden]);
+        register(grads, self.input.ids.1, column_sums(&x_bar, hidden), [hidden]);
         let x0_bar = matmul(rows, hidden, hidden, &x_bar, false, &self.input.weight, true);
 
         // The input branches.
         let za_bar = columns(&x0_bar, hidden, 0..action_width);
         matmul_into(&mut grad_action, true, action_dim, action_width, rows, noised, true, &za_bar, false);
-        register(&mut grads, self.action.ids.0, grad_action, [action_dim, action_width]);
-        register(&mut grads, self.action.ids.1, column_sums(&za_bar, action_width), [action_width]);
+        register(grads, self.action.ids.0, grad_action, [action_dim, action_width]);
+        register(grads, self.action.ids.1, column_sums(&za_bar, action_width), [action_width]);
         if let (Some(layer), Some(s)) = (&self.state, states) {
             let zs_bar = columns(&x0_bar, hidden, action_width..action_width + state_width);
-            register(&mut grads, layer.ids.0, matmul(layer.d_in, state_width, rows, s, true, &zs_bar, false), [layer.d_in, state_width]);
-            register(&mut grads, layer.ids.1, column_sums(&zs_bar, state_width), [state_width]);
+            register(grads, layer.ids.0, matmul(layer.d_in, state_width, rows, s, true, &zs_bar, false), [layer.d_in, state_width]);
+            register(grads, layer.ids.1, column_sums(&zs_bar, state_width), [state_width]);
         }
         let te_bar = columns(&x0_bar, hidden, action_width + state_width..hidden);
         let second = &self.time_second;
-        register(&mut grads, second.ids.0, matmul(time_width, time_width, rows, &h1, true, &te_bar, false), [time_width, time_width]);
-        register(&mut grads, second.ids.1, column_sums(&te_bar, time_width), [time_width]);
+        register(grads, second.ids.0, matmul(time_width, time_width, rows, h1, true, &te_bar, false), [time_width, time_width]);
+        register(grads, second.ids.1, column_sums(&te_bar, time_width), [time_width]);
         let h1_bar = matmul(rows, time_width, time_width, &te_bar, false, &second.weight, true);
         let y1_bar: Vec<f32> = h1_bar.iter().zip(y1.iter().zip(sigmoid_y1.iter())).map(|(g, (&z, &s))| g * silu_first(z, s)).collect();
         let first = &self.time_first;
-        register(&mut grads, first.ids.0, matmul(time_width, time_width, rows, &fourier, true, &y1_bar, false), [time_width, time_width]);
-        register(&mut grads, first.ids.1, column_sums(&y1_bar, time_width), [time_width]);
-        grads
+        register(grads, first.ids.0, matmul(time_width, time_width, rows, fourier, true, &y1_bar, false), [time_width, time_width]);
+        register(grads, first.ids.1, column_sums(&y1_bar, time_width), [time_width]);
+        za_bar
     }
 
     /// LayerNorm's forward pass by rows: `xhat`, `1 / std` per row, and `gamma xhat + beta`.

@@ -157,4 +157,22 @@ impl HostMlp {
             }
         }
     }
+
+    /// The gradient of a loss at the network's input given its gradient at the output, for a
+    /// frozen network (no parameter gradients): `g W^T` down the layers, through each ReLU.
+    pub fn input_gradient(&self, activations: &MlpActivations, grad_output: Vec<f32>) -> Vec<f32> {
+        let rows = activations.rows;
+        let mut g = grad_output;
+        for (i, layer) in self.layers.iter().enumerate().rev() {
+            let (d_in, d_out) = (layer.d_in, layer.d_out);
+            let mut grad_x = product(rows, d_in, d_out, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
+            if i > 0 {
+                for (gx, &x) in grad_x.iter_mut().zip(&activations.inputs[i]) {
+                    *gx = if x <= 0.0 { 0.0 } else { *gx };
+                }
+            }
+            g = grad_x;
+        }
+        g
+    }
 }

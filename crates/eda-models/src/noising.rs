@@ -59,6 +59,10 @@ impl NoisedBatch {
 
 /// A `[rows, cols]` tensor of independent standard normals from `rng`.
 pub fn standard_normal(rows: usize, cols: usize, rng: &mut impl Rng, device: &Device) -> Tensor<2> {
-    let values: Vec<f32> = (0..rows * cols).map(|_| StandardNormal.sample(rng)).collect();
-    Tensor::from_data(TensorData::new(values, [rows, cols]), device)
+    Tensor::from_data(TensorData::new(standard_normal_values(rows * cols, rng), [rows, cols]), device)
+}
+
+/// `n` independent standard normals from `rng`: [`standard_normal`]'s values, in its order.
+pub fn standard_normal_values(n: usize, rng: &mut impl Rng) -> Vec<f32> {
+    (0..n).map(|_| StandardNormal.sample(rng)).collect()
 }

@@ -20,6 +20,7 @@ use crate::eps_net::EpsNet;
 use crate::gaussian_policy::GaussianPolicy;
 use crate::gmm::Gmm;
 use crate::host_bdm::HostBdm;
+use crate::host_eps_net::HostEpsNet;
 use crate::host_mlp::host_values;
 use crate::noising::NoisedBatch;
 use crate::ModelError;
@@ -159,8 +160,8 @@ pub trait BehaviorModel: Module {
 }
 
 /// Bdm and EpsNet train the same way: a noised batch, their own dropout masks and (M4). On
-/// the Flex CPU backend the BDM's step forms its gradients without autodiff ([`HostBdm`]: the
-/// same loss and gradients up to float rounding, in about half the time on two cores).
+/// the Flex CPU backend each forms its gradients without autodiff ([`HostBdm`],
+/// [`HostEpsNet`]: the same loss and gradients up to float rounding, in about half the time).
 macro_rules! denoising_model {
     ($model:ty $(, $host_step:item)?) => {
         impl BehaviorModel for $model {
@@ -186,7 +187,15 @@ denoising_model!(
         Some(HostBdm::of(self).denoising_loss_and_gradients(&batch, &masks))
     }
 );
-denoising_model!(EpsNet);
+denoising_model!(
+    EpsNet,
+    fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
+        // The same draws, in the same order, as `training_loss`.
+        let batch = NoisedBatch::draw(actions.clone(), states.clone(), &self.config().schedule, rng);
+        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+        Some(HostEpsNet::of(self).denoising_loss_and_gradients(&batch, &masks))
+    }
+);
 
 /// The Gaussian and GMM baselines: maximum likelihood. On the Flex CPU backend the Gaussian's
 /// step forms its gradients without autodiff ([`GaussianPolicy::nll_and_gradients`]).
