@@ -83,7 +83,7 @@ pub struct CriticRanking {
     #[serde(default)]
     pub shift_dimension: usize,
     /// Student's t of the pick's offset in every action dimension, with its sign (NaN where a
-    /// dimension's candidates never differ).
+    /// dimension's candidates never differ, or its offsets are all equal).
     #[serde(default, deserialize_with = "nans_if_null")]
     pub shift_t_by_dimension: Vec<f64>,
 }
@@ -118,6 +118,10 @@ pub fn selection_shift(q: &[f64], actions: &[f32], k: usize, a: usize) -> (f64, 
     let mut by_dimension = vec![f64::NAN; a];
     for (d, offsets) in offsets.iter().enumerate().filter(|(_, o)| o.len() >= 2) {
         let (mean, std) = mean_std(offsets);
+        // A t over equal offsets is undefined (and JSON would read an infinite one back as NaN).
+        if std == 0.0 {
+            continue;
+        }
         let t = mean * (offsets.len() as f64).sqrt() / std;
         by_dimension[d] = t;
         if largest.0.is_nan() || t.abs() > largest.0.abs() {

@@ -3,6 +3,8 @@
 
 mod artifact_cache;
 mod artifact_lock;
+#[cfg(feature = "mujoco")]
+pub mod committed_records;
 pub mod config;
 pub mod critic_job;
 pub mod critic_lean;

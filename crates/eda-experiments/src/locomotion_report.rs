@@ -9,6 +9,7 @@ use eda_envs::Recipe;
 use serde::{Deserialize, Serialize};
 
 use crate::artifact_cache::{read_json, write_atomic, write_json};
+use crate::committed_records::{committed_path, CommittedRecord};
 use crate::figures::{write_panels, Panel, Series};
 use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
 use crate::locomotion_runner::{LocomotionRecord, MethodResult};
@@ -29,6 +30,9 @@ pub struct LocomotionIndex {
     pub runs: Vec<String>,
     /// The swept field to draw, if any.
     pub ablation: Option<String>,
+    /// The experiment's runs that have no record yet (left out by `--datasets`).
+    #[serde(default)]
+    pub missing: Vec<String>,
 }
 
 impl LocomotionIndex {
@@ -47,9 +51,20 @@ impl LocomotionIndex {
         read_json(&Self::path(out))
     }
 
-    /// The records of the indexed runs.
+    /// The records of the indexed runs: computed into `out`, or taken from the report's
+    /// committed records.
     pub fn records(&self, out: &Path) -> Result<Vec<LocomotionRecord>, ExperimentError> {
-        self.runs.iter().map(|id| read_json(&out.join("runs").join(id).join("result.json"))).collect()
+        self.runs
+            .iter()
+            .map(|id| {
+                let computed = out.join("runs").join(id).join("result.json");
+                if computed.exists() {
+                    read_json(&computed)
+                } else {
+                    read_json::<CommittedRecord>(&committed_path(&self.results, id)).map(|c| c.record)
+                }
+            })
+            .collect()
     }
 }
 
@@ -376,7 +391,11 @@ pub fn write_locomotion_report(index: &LocomotionIndex, records: &[LocomotionRec
     let folder = &index.results;
     std::fs::create_dir_all(folder).map_err(|e| ExperimentError::io(folder, e))?;
     let table = folder.join("table.md");
-    write_atomic(&table, locomotion_table(&format!("{} (from {})", index.name, index.config_file.display()), records).as_bytes())?;
+    let mut text = locomotion_table(&format!("{} (from {})", index.name, index.config_file.display()), records);
+    if !index.missing.is_empty() {
+        text += &format!("\nNot computed yet ({} of {} runs; `eda run {} --datasets ...` adds them): {}.\n", index.missing.len(), index.missing.len() + records.len(), index.config_file.display(), index.missing.join(", "));
+    }
+    write_atomic(&table, text.as_bytes())?;
     let summary = folder.join("summary.csv");
     write_summary_csv(records, &summary)?;
     let mut written = vec![table, summary];

@@ -138,6 +138,12 @@ struct RunArgs {
     /// Refuse to run unless the experiment's plan has this digest (what `eda slurm` submitted).
     #[arg(long)]
     plan: Option<String>,
+    /// Locomotion: compute only the runs of these datasets (comma-separated). Every run's
+    /// record is committed beside the report (`<results>/runs/<id>.json`), and a run whose
+    /// committed record has its keys is taken from there, not computed; the report lists the
+    /// runs that have none yet. So a table too long for one sitting is run a few rows at a time.
+    #[arg(long, value_delimiter = ',')]
+    datasets: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -381,7 +387,10 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
     if eda_experiments::locomotion_config::is_locomotion(&args.config)? {
         return run_locomotion(args, scope);
     }
-    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, .. } = args;
+    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, datasets, .. } = args;
+    if !datasets.is_empty() {
+        return Err(ExperimentError::Config { file: config, key: "--datasets".into(), why: "only a locomotion experiment has datasets".into() });
+    }
     let experiment = LoadedExperiment::load(&config)?;
     let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
     let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
@@ -584,18 +593,35 @@ fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError>
     use eda_experiments::locomotion_config::LocomotionExperiment;
     use eda_experiments::locomotion_report::{write_locomotion_report, LocomotionIndex};
     use eda_experiments::locomotion_runner::{locomotion_plan, run_locomotion_experiment, LocomotionOptions};
-    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, .. } = args;
+    use eda_experiments::committed_records::{commit_records, committed_records};
+    let RunArgs { config, out, results, seeds, device, workers, dry_run, cache, plan, datasets, .. } = args;
     let config = config.as_path();
     let start = Instant::now();
     let (experiment, runs) = LocomotionExperiment::load(config, (!seeds.is_empty()).then_some(&seeds[..]))?;
     let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config { file: config.to_path_buf(), key: "--device".into(), why: e.to_string() })?;
+    for name in &datasets {
+        if !experiment.datasets.iter().any(|d| d.to_string() == *name) {
+            let known: Vec<String> = experiment.datasets.iter().map(|d| d.to_string()).collect();
+            return Err(ExperimentError::Config { file: config.to_path_buf(), key: "--datasets".into(), why: format!("{name} is not one of the experiment's datasets ({})", known.join(", ")) });
+        }
+    }
     let (out, results) = run_folders(&experiment.name, out, results);
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let log = Log::default();
     log.line(format!("{}: {} locomotion runs, records {}, report {}", config.display(), runs.len(), out.display(), results.display()));
+    // A full run takes what the report folder has committed; a level or report scope is the
+    // cache's business alone.
+    let committed = if scope == RunScope::All { committed_records(&runs, &results)? } else { vec![None; runs.len()] };
+    let wanted = |run: &eda_experiments::locomotion_config::LocomotionRun| datasets.is_empty() || datasets.contains(&run.config.dataset.to_string());
+    let todo: Vec<_> = runs.iter().zip(&committed).filter(|(run, c)| c.is_none() && wanted(run)).map(|(run, _)| run.clone()).collect();
+    let taken = committed.iter().filter(|c| c.is_some()).count();
+    if taken > 0 {
+        log.line(format!("{taken} of {} runs taken from the committed records in {}", runs.len(), results.join("runs").display()));
+    }
     if dry_run {
-        for run in &runs {
-            log.line(format!("{}: methods {:?}", run.id, run.config.methods.iter().map(|m| m.name()).collect::<Vec<_>>()));
+        for (run, c) in runs.iter().zip(&committed) {
+            let state = if c.is_some() { "committed" } else if wanted(run) { "to compute" } else { "left out (--datasets)" };
+            log.line(format!("{}: {state}, methods {:?}", run.id, run.config.methods.iter().map(|m| m.name()).collect::<Vec<_>>()));
         }
         return Ok(());
     }
@@ -603,12 +629,29 @@ fn run_locomotion(args: RunArgs, scope: RunScope) -> Result<(), ExperimentError>
     if let Some(expected) = plan {
         check_plan(config, &expected, &locomotion_plan(&runs, &cache)?)?;
     }
-    let records = run_locomotion_experiment(&runs, &LocomotionOptions { out: out.clone(), cache, scope: scope.clone(), workers, device }, &log)?;
+    let computed = if todo.is_empty() && scope == RunScope::All { vec![] } else { run_locomotion_experiment(if scope == RunScope::All { &todo } else { &runs }, &LocomotionOptions { out: out.clone(), cache, scope: scope.clone(), workers, device }, &log)? };
     if let RunScope::Level { name, .. } = &scope {
         log.line(format!("level {name} done in {:.1?}", start.elapsed()));
         return Ok(());
     }
-    let index = LocomotionIndex { name: experiment.name.clone(), config_file: config.to_path_buf(), results, runs: records.iter().map(|r| r.id.clone()).collect(), ablation: experiment.ablation.clone() };
+    commit_records(&runs, &computed, &results)?;
+    // The report's records in the experiment's order: computed now, or committed before.
+    let mut records = Vec::new();
+    let mut missing = Vec::new();
+    for (run, c) in runs.iter().zip(committed) {
+        match computed.iter().find(|r| r.id == run.id).cloned().or(c) {
+            Some(record) => records.push(record),
+            None => missing.push(run.id.clone()),
+        }
+    }
+    let index = LocomotionIndex {
+        name: experiment.name.clone(),
+        config_file: config.to_path_buf(),
+        results,
+        runs: records.iter().map(|r| r.id.clone()).collect(),
+        ablation: experiment.ablation.clone(),
+        missing,
+    };
     index.save(&out)?;
     for path in write_locomotion_report(&index, &records)? {
         log.line(format!("wrote {}", path.display()));

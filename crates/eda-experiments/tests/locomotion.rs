@@ -2,8 +2,8 @@
 //! a few hundred training steps per stage, two-episode evaluations): the dataset stage gives
 //! the same bytes as `eda data generate`, a K sweep shares everything that does not depend on
 //! K, every method is evaluated with scores that match their returns, a rerun computes
-//! nothing and writes the same records, `eda report` rewrites the same table, and a bad field
-//! is named.
+//! nothing and writes the same records, `eda report` rewrites the same table, a bad field
+//! is named, and rows computed in earlier sittings are taken from their committed records.
 #![cfg(feature = "mujoco")]
 
 use std::path::Path;
@@ -233,4 +233,61 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
         assert!(!out.exists(), "{key}: wrote {}", out.display());
     }
+}
+
+const ROWS: &str = r#"
+name: rows
+datasets: [hopper-random, walker2d-random]
+seeds: [3]
+locomotion:
+  dataset_size: 2000
+  hidden: [32, 32]
+  pretrain: {steps: 60, batch_size: 64}
+  methods: [gaussian-bc]
+  episodes: 2
+"#;
+
+/// A table too long for one sitting, a row at a time: the first sitting computes one row and
+/// commits its record beside the report; the second, on a new machine (an empty cache), takes
+/// that row from the record and computes only the other; a changed config matches no record.
+#[test]
+fn rows_of_earlier_sittings_are_taken_from_their_committed_records() {
+    let dir = scratch("sittings");
+    let config = dir.join("rows.yaml");
+    std::fs::write(&config, ROWS).unwrap();
+    let report = dir.join("report");
+    let run = |sitting: &str, extra: &[&str]| {
+        let out = dir.join(sitting);
+        let (config, out_text, report, cache) = (config.to_str().unwrap(), out.to_str().unwrap(), report.to_str().unwrap(), out.join("cache"));
+        let mut args = vec!["run", config, "--out", out_text, "--results", report, "--cache", cache.to_str().unwrap(), "--workers", "2"];
+        args.extend(extra);
+        (eda(&args), out)
+    };
+    let row = |table: &str, dataset: &str| table.lines().find(|l| l.starts_with(&format!("| {dataset} |"))).map(str::to_string);
+    let read_table = || std::fs::read_to_string(report.join("table.md")).unwrap();
+
+    let (bad, _) = run("bad", &["--datasets", "hopper-good"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--datasets"), "{}", String::from_utf8_lossy(&bad.stderr));
+
+    let (first, _) = run("one", &["--datasets", "walker2d-random"]);
+    check(&first);
+    let table = read_table();
+    assert!(row(&table, "walker2d-random").is_some() && row(&table, "hopper-random").is_none(), "{table}");
+    assert!(table.contains("Not computed yet (1 of 2 runs") && table.contains("hopper-random-seed3"), "{table}");
+
+    let (second, out) = run("two", &[]);
+    let log = check(&second);
+    assert!(log.contains("1 of 2 runs taken from the committed records"), "{log}");
+    assert_eq!(count(&cache_files(&out), "dataset", ".parquet"), 1, "the committed row was computed again");
+    let both = read_table();
+    assert_eq!(row(&both, "walker2d-random"), row(&table, "walker2d-random"), "{both}");
+    assert!(row(&both, "hopper-random").is_some() && !both.contains("Not computed yet"), "{both}");
+
+    std::fs::write(&config, ROWS.replace("steps: 60", "steps: 70")).unwrap();
+    let (third, out) = run("three", &[]);
+    assert!(!check(&third).contains("taken from the committed records"));
+    assert_eq!(count(&cache_files(&out), "gaussian", ".ckpt"), 2);
+    let committed: Vec<_> = std::fs::read_dir(report.join("runs")).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(committed.len(), 2, "{committed:?}");
 }
