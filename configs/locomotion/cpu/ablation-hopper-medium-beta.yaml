@@ -1,5 +1,5 @@
 # beta ablation on hopper-medium (CPU budget), a log grid around the Appendix E value 0.2.
-include: table.yaml
+include: table-base.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-beta
 locomotion:

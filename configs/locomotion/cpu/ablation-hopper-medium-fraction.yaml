@@ -1,6 +1,6 @@
 # Data-fraction ablation on hopper-medium (CPU budget): 1 / 10 / 100 % of the states get Q-labelled
 # candidates for alignment; the behavior model and critic see all data.
-include: table.yaml
+include: table-base.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-fraction
 locomotion:

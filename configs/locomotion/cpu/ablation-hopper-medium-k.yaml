@@ -1,5 +1,5 @@
 # K ablation on hopper-medium (CPU budget): value (M7) vs preference (M8) alignment.
-include: table.yaml
+include: table-base.yaml
 datasets: [hopper-medium]
 name: locomotion-cpu-ablation-hopper-medium-k
 locomotion:

@@ -1,5 +1,5 @@
 # beta ablation on walker2d-medium-replay (CPU budget), a log grid around the Appendix E value 0.1.
-include: table.yaml
+include: table-base.yaml
 datasets: [walker2d-medium-replay]
 name: locomotion-cpu-ablation-walker2d-medium-replay-beta
 locomotion:

@@ -1,6 +1,6 @@
 # Data-fraction ablation on walker2d-medium-replay (CPU budget): 1 / 10 / 100 % of the states get Q-labelled
 # candidates for alignment; the behavior model and critic see all data.
-include: table.yaml
+include: table-base.yaml
 datasets: [walker2d-medium-replay]
 name: locomotion-cpu-ablation-walker2d-medium-replay-fraction
 locomotion:

@@ -1,5 +1,5 @@
 # K ablation on walker2d-medium-replay (CPU budget): value (M7) vs preference (M8) alignment.
-include: table.yaml
+include: table-base.yaml
 datasets: [walker2d-medium-replay]
 name: locomotion-cpu-ablation-walker2d-medium-replay-k
 locomotion:

@@ -1,4 +1,4 @@
-# The halfcheetah-medium-replay row of the locomotion table (table.yaml), all methods, three seeds.
-include: table.yaml
+# The halfcheetah-medium-replay row of the locomotion table (table-base.yaml), all methods, three seeds.
+include: table-base.yaml
 name: locomotion-cpu-halfcheetah-medium-replay
 datasets: [halfcheetah-medium-replay]

@@ -2,7 +2,7 @@
 # medium, medium-replay, medium-expert, every method, EDA's beta per task from METHOD.md,
 # Appendix E (alpha = 3, K = 16, best-of-4 by Q). Its report is results/locomotion/table.md.
 include: base.yaml
-name: locomotion
+name: locomotion-base
 datasets: [halfcheetah-medium, halfcheetah-medium-replay, halfcheetah-medium-expert, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 locomotion: {}
 dataset_overrides:

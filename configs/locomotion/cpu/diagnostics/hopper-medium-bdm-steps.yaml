@@ -4,7 +4,7 @@
 # (21.5, 17.2, 10.3 at N = 1, 4, 16), as if Q preferred the candidates that lie off the data.
 # Pretrains 5x longer and reruns what depends on the behavior model, with plain sampling
 # (best_of 1) beside the table's best-of-4; the critics are the table's cached ones.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-bdm-steps
 datasets: [hopper-medium]
 locomotion:

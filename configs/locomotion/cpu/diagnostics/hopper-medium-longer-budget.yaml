@@ -3,7 +3,7 @@
 # the 20k-step critic halves that; a 5x longer critic (hopper-medium-critic-steps.yaml) stops
 # best-of-4 from hurting the 5000-step BDM. This crosses the two (every cell but 25k x 100k
 # comes from the cache).
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-longer-budget
 datasets: [hopper-medium]
 locomotion:

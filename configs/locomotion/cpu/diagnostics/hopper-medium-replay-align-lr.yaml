@@ -2,7 +2,7 @@
 # BDM's plain samples within 15 steps (hopper-medium-replay-align-steps.yaml). The same 15 and
 # 150 steps at Adam 1e-5 and 1e-6, sampled plainly (best-of-1), to see how fast a smaller step
 # does the same.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-align-lr
 datasets: [hopper-medium-replay]
 locomotion:

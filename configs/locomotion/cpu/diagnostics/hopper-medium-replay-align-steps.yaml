@@ -2,7 +2,7 @@
 # alignment steps, sampled plainly (best-of-1). After one step the aligned copy is still the
 # behavior BDM, so it must score what the BDM scores plainly (best-of-1 in
 # hopper-medium-replay-best-of.yaml); the later points show where the score is lost.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-align-steps
 datasets: [hopper-medium-replay]
 locomotion:

@@ -2,7 +2,7 @@
 # the value alignment after 15, 150 and 1500 steps, as trained and as the behavior BDM moved
 # by the alignment's own per-parameter sizes in random directions (its magnitudes without its
 # direction), sampled plainly (best-of-1).
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-alignment-sizes
 datasets: [hopper-medium-replay]
 locomotion:

@@ -3,7 +3,7 @@
 # its rate (Adam 1e-4, fresh, constant) with its own denoising loss (M4) on the dataset. A
 # gradient move of the alignment's size that should keep the behavior: if it ruins the plain
 # samples too, any such move does; if not, the alignment's direction does.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-behavior-cloning
 datasets: [hopper-medium-replay]
 locomotion:

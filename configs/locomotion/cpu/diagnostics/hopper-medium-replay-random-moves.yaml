@@ -2,7 +2,7 @@
 # ruin the BDM's plain samples (hopper-medium-replay-align-steps.yaml). Does any move of that
 # size do so? Every parameter of the behavior BDM moved by e in a random direction, e around
 # what 15 steps at 1e-4 can reach (at most 1.5e-3 per parameter), sampled plainly (best-of-1).
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-random-moves
 datasets: [hopper-medium-replay]
 locomotion:

@@ -3,7 +3,7 @@
 # the loss keeps its form and its targets' sharpness but carries nothing from the critic.
 # If it ruins the BDM's plain samples as fast as the real labels do, the optimisation does it,
 # not the critic.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-shuffled-labels
 datasets: [hopper-medium-replay]
 locomotion:

@@ -4,7 +4,7 @@
 # alignment with times drawn from U(0.001, max_time) for max_time 0.1 and 0.3, after 15 / 150 /
 # 1500 steps, sampled plainly (best-of-1). If the BDM's plain samples then hold, the large
 # times carry the harm.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-replay-small-times
 datasets: [hopper-medium-replay]
 locomotion:

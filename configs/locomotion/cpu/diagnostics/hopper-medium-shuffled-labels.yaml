@@ -1,6 +1,6 @@
 # The hopper-medium-replay diagnostic of the same name (read its header) on hopper-medium,
 # to see whether what it shows holds on a second dataset; same settings.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-diagnostic-hopper-medium-shuffled-labels
 datasets: [hopper-medium]
 locomotion:

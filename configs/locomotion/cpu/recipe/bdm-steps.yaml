@@ -7,7 +7,7 @@
 # the table's (its key does not depend on the pretraining). hopper-medium-replay, where the
 # critic ranks candidates the right way (best-of-4 above plain sampling); hopper-medium is the
 # next row to add. 3 seeds x 10 episodes.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-bdm-steps
 datasets: [hopper-medium-replay]
 locomotion:

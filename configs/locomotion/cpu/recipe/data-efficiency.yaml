@@ -5,7 +5,7 @@
 # the critic are trained on every transition, as in the paper. Two datasets, 3 seeds, the
 # recipe table's budget otherwise; the relative figure puts each method's score over its own
 # full-data score beside the 95 % line.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-data-efficiency
 datasets: [hopper-medium-replay, halfcheetah-medium-replay]
 locomotion:

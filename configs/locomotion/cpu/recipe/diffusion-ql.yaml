@@ -3,7 +3,7 @@
 # table.yaml's). Diffusion-QL: diffusion BC's net on a 5-step chain, BC loss + eta 1 x the IQL
 # critic's normalised Q through the chain, 5000 steps x 256 (the behavior models' budget),
 # best-of-4 by Q at evaluation. 3 seeds x 10 episodes.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-diffusion-ql
 datasets: [hopper-medium-replay, halfcheetah-medium-replay]
 locomotion:

@@ -4,7 +4,7 @@
 # third of the tilt's way at small times (0.18 against 0.54) with cosine 0.54, so more steps
 # move it further, and averaging the iterates (decay 0.995, a 200-step window, chosen before
 # any run) removes the minibatch-noise part of the move. 3 seeds, the table's budget otherwise.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-ema-hopper-medium-replay
 datasets: [hopper-medium-replay]
 locomotion:

@@ -3,7 +3,7 @@
 # 1500 steps, on the hopper-medium-replay row. Each EDA record carries its score field's move
 # per diffusion-time bin next to the tilt's own (score_move.csv) and the share of unclipped
 # samples outside the action box (summary.csv's outside_box).
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-hopper-medium-replay-score-move
 seeds: [0]
 datasets: [hopper-medium-replay]

@@ -2,7 +2,7 @@
 # the critic's within-state Q standard deviation among the alignment set's candidates (1.02
 # here, `eda data inspect`), so alpha / beta = 1 / std, about best-of-4's own tilt; without and
 # with a light anchor (R1). 3 seeds, the table's budget otherwise.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-matched-hopper-medium-replay
 datasets: [hopper-medium-replay]
 locomotion:

@@ -5,7 +5,7 @@
 # compound (best-of-16 from the BDM already scores below best-of-4); a milder aligned tilt then
 # gives a better best-of-4 and a plain score between the BDM's and the matched tilt's.
 # 3 seeds, the table's budget otherwise.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-mild-hopper-medium-replay
 datasets: [hopper-medium-replay]
 locomotion:

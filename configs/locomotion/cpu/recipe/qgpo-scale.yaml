@@ -3,7 +3,7 @@
 # data-efficiency rows' energies (10 % of the states labelled, the table's setting) at four
 # scales, a grid chosen before any run. 3 seeds x 10 episodes. Picking the best scale per
 # row from these scores tunes on the evaluation, as QGPO's paper does; the table keeps 1.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-qgpo-scale
 datasets: [hopper-medium-replay, halfcheetah-medium-replay]
 locomotion:

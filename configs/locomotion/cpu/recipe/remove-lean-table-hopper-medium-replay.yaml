@@ -3,7 +3,7 @@
 # 30.4 against 16.9 by Q and 9.2 plainly (diagnostics/remove-lean-table.yaml). EDA value with
 # the recipe and the critic's lean removed from its labels and its pick, plain and best-of-4.
 # 3 seeds x 10 episodes.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-remove-lean-table-hopper-medium-replay
 datasets: [hopper-medium-replay]
 locomotion:

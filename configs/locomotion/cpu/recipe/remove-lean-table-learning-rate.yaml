@@ -5,7 +5,7 @@
 # its pick, beside best-of-n from the same BDM, plain and best-of-4, on the table's eight rows
 # (remove-lean-table-{rows,rest,hopper-medium-replay}.yaml are the same at 1e-3). The
 # critics are the table's. 3 seeds x 10 episodes.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-remove-lean-table-learning-rate
 locomotion:
   methods: [best-of-n, eda-value]

@@ -8,7 +8,7 @@
 # over the table reach diffusion BC's and best-of-n's without a larger budget? The other rows:
 # remove-lean-table-rows.yaml (halfcheetah-medium-expert is not in recipe/table.yaml
 # either). Every stage is the table's, 3 seeds x 10 episodes.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-remove-lean-table-rest
 datasets: [hopper-medium-expert, walker2d-medium, walker2d-medium-expert]
 locomotion:

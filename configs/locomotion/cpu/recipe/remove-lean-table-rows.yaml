@@ -7,7 +7,7 @@
 # table's 16.7 (remove-lean-table-hopper-medium-replay.yaml). Question: does EDA value's average
 # over the table reach diffusion BC's and best-of-n's without a larger budget? The other rows:
 # remove-lean-table-rest.yaml. Every stage is the table's, 3 seeds x 10 episodes.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-cpu-recipe-remove-lean-table-rows
 datasets: [hopper-medium, walker2d-medium-replay, halfcheetah-medium-replay, halfcheetah-medium]
 locomotion:

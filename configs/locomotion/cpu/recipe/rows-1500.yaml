@@ -2,7 +2,7 @@
 # weight average (ema 0.995) and 1500 steps, as the table's alignment stage costs now, on the
 # four rows of issue 25. Question: does the table fit its 5-hour budget with the recipe, i.e.
 # does 1500 steps keep what 6000 steps (rows.yaml) gives? 3 seeds, the table's budget otherwise.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-rows-1500
 datasets: [hopper-medium-replay, hopper-medium, walker2d-medium-replay, halfcheetah-medium-replay]
 locomotion:

@@ -5,7 +5,7 @@
 # mild-hopper-medium-replay.yaml). Against best-of-n from the same BDM;
 # the paper recipe's EDA on these rows is the table's (results/locomotion). 3 seeds, the
 # table's budget otherwise.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-rows
 datasets: [hopper-medium, walker2d-medium-replay, halfcheetah-medium-replay]
 locomotion:

@@ -3,7 +3,7 @@
 # about 1 among the 16 candidates (`eda data inspect` on the alignment set), and best-of-4 is
 # about an exponential tilt exp(Q / std), i.e. alpha / beta = 1. EDA value at beta 1 and 3
 # (alpha / beta = 3 and 1), without and with the anchor (R1); 3 seeds, the table's budget.
-include: ../table.yaml
+include: ../table-base.yaml
 name: locomotion-cpu-recipe-sharpness-hopper-medium-replay
 datasets: [hopper-medium-replay]
 locomotion:

@@ -6,7 +6,7 @@
 # recipe (matched_tilt 0.5, ema 0.995, 1500 alignment steps) and its methods, on all nine rows.
 # paper-table-100k.yaml is the paper recipe's column at the same stage budget.
 # 3 seeds x 10 episodes, best-of-4 by Q - w . a for best-of-n and EDA.
-include: table.yaml
+include: table-base.yaml
 name: locomotion-recipe-100k
 datasets: [halfcheetah-medium, halfcheetah-medium-replay, halfcheetah-medium-expert, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 locomotion:

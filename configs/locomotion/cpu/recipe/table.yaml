@@ -7,7 +7,7 @@
 # alignment set (beta_q 3, scale 1, 1500 x 64 steps: EDA's budget). DPO, Plackett-Luce and IPO
 # are left out to fit the table's wall-time budget. 3 seeds x 10 episodes, best-of-4 by Q for
 # best-of-n and EDA.
-include: ../table.yaml
+include: ../table-base.yaml
 # Eight of the nine rows: halfcheetah-medium-expert did not fit session 16 and is the next to add.
 datasets: [halfcheetah-medium, halfcheetah-medium-replay, hopper-medium, hopper-medium-replay, hopper-medium-expert, walker2d-medium, walker2d-medium-replay, walker2d-medium-expert]
 name: locomotion-recipe
