@@ -4,6 +4,7 @@
 //! GEMM FLOPs only: the target Q forward, V forward on s and s', the online Q forward, and
 //! twice the forward again for each backward pass.
 
+use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use eda_models::benchmark::{time_median, BenchRow};
 use eda_models::{standard_normal, Adam};
@@ -13,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::awr::awr_loss;
 use crate::iql_training::{graph_update, update};
 use crate::transition_batch::TransitionBatch;
-use crate::{DeterministicPolicy, DeterministicPolicyConfig, Iql, IqlConfig, IqlNetConfig};
+use crate::{diffusion_ql_loss, diffusion_ql_loss_and_gradients, Critic, DeterministicPolicy, DeterministicPolicyConfig, DiffusionQlConfig, Iql, IqlConfig, IqlNetConfig};
 
 fn mlp_macs(sizes: &[usize]) -> f64 {
     sizes.windows(2).map(|w| (w[0] * w[1]) as f64).sum()
@@ -55,6 +56,42 @@ fn timed_update(net: &IqlNetConfig, batch: usize, device: &Device, update: Updat
     let v = mlp_macs(&[&[net.state_dim], net.hidden.as_slice(), &[1]].concat());
     let macs = 2.0 * q + 3.0 * v + v + 2.0 * 3.0 * q;
     BenchRow { name: format!("IQL update (V, twin Q, EMA), batch {batch}{label}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
+}
+
+/// One Diffusion-QL policy step at `batch` (BC loss, the 5-step chain, the critic's Q and the
+/// backward pass through all of it, Adam) on a frozen IQL critic of `critic` widths, as
+/// `train_diffusion_ql` takes it on Flex (on the host), or through burn's autodiff for the A/B
+/// row. GEMM FLOPs: six forward passes of the net (BC and five chain steps) and twice each
+/// again for their backward passes, plus the twin Q's forward and input-gradient passes.
+pub fn diffusion_ql_step(net: &eda_models::NetConfig, critic: &[usize], batch: usize, device: &Device, autodiff: bool) -> BenchRow {
+    use eda_models::{EpsNet, EpsNetConfig, HostEpsNet};
+    let ad = device.clone().autodiff();
+    let config = DiffusionQlConfig::default();
+    let chain = config.chain();
+    let (s, a) = (net.state_dim, net.action_dim);
+    let iql = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: critic.to_vec() }, 0, &ad).expect("benchmark config is valid").no_grad();
+    let host_critic = iql.host().expect("IQL has a host path");
+    let mut policy = Some(EpsNet::new(EpsNetConfig { net: net.clone(), schedule: chain.schedule }, 0, &ad).expect("benchmark config is valid"));
+    let mut adam = Adam::new(3e-4);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (low, high) = (vec![-1.0f32; a], vec![1.0f32; a]);
+    let millis = time_median(2, 7, || {
+        let states = standard_normal(batch, s, &mut rng, &ad);
+        let actions = standard_normal(batch, a, &mut rng, &ad).clamp(-1.0, 1.0);
+        let p = policy.take().unwrap();
+        policy = Some(if autodiff {
+            let loss = diffusion_ql_loss(&p, &chain, &iql, states, actions, config.eta, (&low, &high), &mut rng);
+            adam.step(p, loss).expect("finite loss").0
+        } else {
+            let host = |t: Tensor<2>| t.into_data().iter::<f32>().collect::<Vec<f32>>();
+            let (loss, grads) = diffusion_ql_loss_and_gradients(&HostEpsNet::of(&p), &chain, &host_critic, &host(states), &host(actions), config.eta, (&low, &high), &mut rng);
+            adam.apply(p, grads, loss).expect("finite loss").0
+        });
+    });
+    let q = mlp_macs(&[&[s + a], critic, &[1]].concat());
+    let macs = 3.0 * 6.0 * eda_models::benchmark::forward_macs(net, a) + 2.0 * 2.0 * q;
+    let label = if autodiff { ", burn's autodiff" } else { "" };
+    BenchRow { name: format!("Diffusion-QL step (T = {}), batch {batch}{label}", config.chain_steps), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
 }
 
 /// One AWR policy step at `batch`.

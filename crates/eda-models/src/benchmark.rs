@@ -143,6 +143,18 @@ pub fn eps_net_train_step(net: &NetConfig, batch: usize, device: &Device) -> Ben
     BenchRow { name: format!("EpsNet train step, batch {batch}"), millis, gflop, throughput: None }
 }
 
+/// [`eps_net_train_step`] with the gradients from burn's autodiff, for the A/B row.
+pub fn eps_net_train_step_autodiff(net: &NetConfig, batch: usize, device: &Device) -> BenchRow {
+    let ad = device.clone().autodiff();
+    let model = EpsNet::new(EpsNetConfig { net: net.clone(), ..Default::default() }, 0, &ad).expect("benchmark config is valid");
+    let millis = time_train_step(model, Adam::new(3e-4), net, batch, &ad, |m: EpsNet, adam, actions, states, rng| {
+        let loss = m.training_loss(actions, states, rng);
+        adam.step(m, loss).expect("finite loss").0
+    });
+    let gflop = 6.0 * forward_macs(net, net.action_dim) * batch as f64 / 1e9;
+    BenchRow { name: format!("EpsNet train step, batch {batch}, burn's autodiff"), millis, gflop, throughput: None }
+}
+
 /// DPM-Solver sampling of `per_state` actions for each of `states` states with a BDM, in the
 /// sampler's pieces ([`DpmSolver::solve_in_chunks`], what [`DpmSolver::sample`] runs).
 pub fn bdm_sampling(net: &NetConfig, states: usize, per_state: usize, solver: &DpmSolverConfig, device: &Device) -> BenchRow {
