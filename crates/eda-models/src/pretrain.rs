@@ -161,11 +161,16 @@ pub trait BehaviorModel: Module {
 
 /// Bdm and EpsNet train the same way: a noised batch, their own dropout masks and (M4). On
 /// the Flex CPU backend each forms its gradients without autodiff ([`HostBdm`],
-/// [`HostEpsNet`]: the same loss and gradients up to float rounding, in about half the time).
+/// [`HostEpsNet`]: the same loss and gradients up to float rounding, in a third to half the time).
 macro_rules! denoising_model {
-    ($model:ty $(, $host_step:item)?) => {
+    ($model:ty, $host:ty) => {
         impl BehaviorModel for $model {
-            $($host_step)?
+            fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
+                // The same draws, in the same order, as `training_loss`.
+                let batch = NoisedBatch::draw(actions.clone(), states.clone(), &self.config().schedule, rng);
+                let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
+                Some(<$host>::of(self).denoising_loss_and_gradients(&batch, &masks))
+            }
             fn training_loss(&self, actions: Tensor<2>, states: Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Tensor<1> {
                 let batch = NoisedBatch::draw(actions, states, &self.config().schedule, rng);
                 let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
@@ -178,24 +183,8 @@ macro_rules! denoising_model {
     };
 }
 
-denoising_model!(
-    Bdm,
-    fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
-        // The same draws, in the same order, as `training_loss`.
-        let batch = NoisedBatch::draw(actions.clone(), states.clone(), &self.config().schedule, rng);
-        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-        Some(HostBdm::of(self).denoising_loss_and_gradients(&batch, &masks))
-    }
-);
-denoising_model!(
-    EpsNet,
-    fn host_loss_and_gradients(&self, actions: &Tensor<2>, states: &Option<Tensor<2>>, rng: &mut ChaCha8Rng) -> Option<(f64, GradientsParams)> {
-        // The same draws, in the same order, as `training_loss`.
-        let batch = NoisedBatch::draw(actions.clone(), states.clone(), &self.config().schedule, rng);
-        let masks = self.dropout_masks(batch.noised.dims()[0], rng, &batch.noised.device());
-        Some(HostEpsNet::of(self).denoising_loss_and_gradients(&batch, &masks))
-    }
-);
+denoising_model!(Bdm, HostBdm);
+denoising_model!(EpsNet, HostEpsNet);
 
 /// The Gaussian and GMM baselines: maximum likelihood. On the Flex CPU backend the Gaussian's
 /// step forms its gradients without autodiff ([`GaussianPolicy::nll_and_gradients`]).
