@@ -126,6 +126,31 @@ pub(crate) fn levels<'a>(runs: &'a [(LocomotionRun, Keys)]) -> [Vec<Job<'a>>; 5]
     levels.map(|level| distinct_by(&level, Job::label).into_iter().copied().collect())
 }
 
+/// Every artifact of [`levels`] in one list, levels in order, with the longest stages of a level
+/// first (the critics, then Diffusion-QL), and for each the artifacts it waits for: every
+/// artifact of an earlier level that its run needs (for [`crate::worker_pool::dataflow`]).
+pub(crate) fn schedule<'a>(runs: &'a [(LocomotionRun, Keys)]) -> (Vec<Job<'a>>, Vec<Vec<usize>>) {
+    let longest_first = |job: &Job<'_>| match job.stage {
+        Stage::Critic => 0,
+        Stage::DiffusionQl => 1,
+        _ => 2,
+    };
+    let mut jobs: Vec<(usize, Job<'a>)> = Vec::new();
+    for (level, mut list) in levels(runs).into_iter().enumerate() {
+        list.sort_by_key(longest_first);
+        jobs.extend(list.into_iter().map(|job| (level, job)));
+    }
+    let index: std::collections::BTreeMap<String, usize> = jobs.iter().enumerate().map(|(i, (_, job))| (job.label(), i)).collect();
+    let waits_for = jobs
+        .iter()
+        .map(|(level, job)| {
+            let own = runs.iter().position(|(run, _)| run.id == job.run.id).expect("a job of one of the runs");
+            levels(&runs[own..own + 1])[..*level].iter().flatten().map(|input| index[&input.label()]).collect()
+        })
+        .collect();
+    (jobs.into_iter().map(|(_, job)| job).collect(), waits_for)
+}
+
 /// [`levels`] as a plan: each artifact's label and the file that marks it as done.
 pub(crate) fn plan(runs: &[(LocomotionRun, Keys)], cache: &ArtifactCache) -> Vec<PlannedLevel> {
     LEVEL_NAMES

@@ -5,8 +5,10 @@
 //!
 //! As in the toy runner, every artifact lives in the cache under a hash of exactly the fields
 //! it depends on (`locomotion_keys`), the stage graph is a list of levels (`locomotion_plan`),
-//! each level computes its distinct missing artifacts on `workers` threads, and training stages
-//! save their state every tenth of their steps, so a killed run continues where it stopped.
+//! and training stages save their state every tenth of their steps, so a killed run continues
+//! where it stopped. A local run computes the distinct missing artifacts on `workers` threads,
+//! each as soon as its run's earlier levels are done, the critics first (so no core waits for
+//! the slowest artifact of a level); a Slurm task computes one level, or one artifact of it.
 //! The stages themselves are in `locomotion_training`, `locomotion_evaluation` and
 //! `locomotion_record`.
 
@@ -23,10 +25,10 @@ use eda_models::{BehaviorData, DpmSolver, DpmSolverConfig, ModelError, VpSchedul
 use crate::artifact_cache::ArtifactCache;
 use crate::locomotion_config::{LocomotionConfig, LocomotionRun};
 use crate::locomotion_keys::Keys;
-use crate::locomotion_plan::{levels, plan, Job, Stage, LEVEL_NAMES};
+use crate::locomotion_plan::{levels, plan, schedule, Job, Stage, LEVEL_NAMES};
 use crate::progress_log::Log;
 use crate::run_scope::{check_complete, PlannedLevel, RunScope};
-use crate::worker_pool::parallel;
+use crate::worker_pool::{dataflow, parallel};
 use crate::ExperimentError;
 
 pub use crate::locomotion_record::{LocomotionRecord, MethodResult};
@@ -68,8 +70,13 @@ pub fn run_locomotion_experiment(runs: &[LocomotionRun], options: &LocomotionOpt
         check_complete(&planned)?;
     }
     stages.cache.create()?;
-    for (name, level) in LEVEL_NAMES.iter().zip(levels(&runs)) {
-        parallel(scope.pick(name, &level)?, options.workers, |job| stages.compute(job))?;
+    if *scope == RunScope::All {
+        let (jobs, waits_for) = schedule(&runs);
+        dataflow(&jobs, &waits_for, options.workers, |job| stages.compute(job))?;
+    } else {
+        for (name, level) in LEVEL_NAMES.iter().zip(levels(&runs)) {
+            parallel(scope.pick(name, &level)?, options.workers, |job| stages.compute(job))?;
+        }
     }
     if let RunScope::Level { .. } = scope {
         return Ok(vec![]);
