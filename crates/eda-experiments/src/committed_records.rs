@@ -47,21 +47,13 @@ pub fn committed_records(runs: &[LocomotionRun], results: &Path) -> Result<Vec<O
         .collect()
 }
 
-/// Commits each record of `records` (records of runs of `runs`) under `results`, atomically,
-/// and removes committed records of runs the experiment no longer has.
+/// Commits each record of `records` (records of runs of `runs`) under `results`, atomically.
+/// Records of other runs stay: a run with `--seed` or a narrower dataset list leaves the
+/// table's other rows alone.
 pub fn commit_records(runs: &[LocomotionRun], records: &[LocomotionRecord], results: &Path) -> Result<(), ExperimentError> {
     for record in records {
         let run = runs.iter().find(|r| r.id == record.id).expect("a record of one of the runs");
         write_json(&committed_path(results, &record.id), &CommittedRecord { evals: Keys::of(&run.config)?.evals, record: record.clone() })?;
-    }
-    let folder = results.join("runs");
-    let Ok(entries) = std::fs::read_dir(&folder) else { return Ok(()) };
-    for entry in entries {
-        let path = entry.map_err(|e| ExperimentError::io(&folder, e))?.path();
-        let id = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
-        if path.extension().is_some_and(|e| e == "json") && !runs.iter().any(|r| r.id == id) {
-            std::fs::remove_file(&path).map_err(|e| ExperimentError::io(&path, e))?;
-        }
     }
     Ok(())
 }
