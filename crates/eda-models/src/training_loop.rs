@@ -3,7 +3,7 @@
 //! uninterrupted run (the saved step, weights, Adam state and RNG are restored and the
 //! minibatch order is replayed up to the saved step).
 
-use burn::tensor::Device;
+use burn::tensor::{Device, Tensor};
 use eda_data::EpochSampler;
 use rand_chacha::ChaCha8Rng;
 
@@ -56,6 +56,7 @@ impl TrainingLoop<'_> {
         for i in start..self.steps {
             let (next, value) = step(model, &mut adam, &mut rng, i, sampler.next_batch())?;
             model = next;
+            free_orphaned_graphs(self.device);
             on_step(i, value);
             if let Some(c) = self.checkpoint {
                 c.save_if_due(i + 1, self.steps, &model, &adam, &rng)?;
@@ -65,5 +66,16 @@ impl TrainingLoop<'_> {
             c.finish();
         }
         Ok(model)
+    }
+}
+
+/// Frees the autodiff graph entries that a step without a backward pass leaves behind. burn
+/// sweeps orphaned entries only inside `backward`, and the host training steps, which form
+/// their gradients by hand, never call it, so the nodes of every step's parameter reads and
+/// updates stayed registered: 74 KB a step, 7 GB over a 100k-step critic (issue 26). A backward
+/// pass through one scalar runs the sweep.
+fn free_orphaned_graphs(device: &Device) {
+    if device.is_autodiff() {
+        let _ = Tensor::<1>::zeros([1], device).require_grad().sum().backward();
     }
 }
