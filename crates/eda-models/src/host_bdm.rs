@@ -359,14 +359,20 @@ impl HostBdm {
         let times = host_values(batch.t.clone());
         let sigma = host_values(batch.sigma.clone());
         let eps = host_values(batch.eps.clone());
-        let ones = || vec![1.0f32; rows * self.input.d_out];
-        let masks: Vec<Vec<f32>> = (0..self.blocks.len()).map(|i| masks.get(i).cloned().flatten().map_or_else(ones, host_values)).collect();
+        let masks = self.host_masks(masks, rows);
         in_pool(|| {
             let forward = self.forward(rows, noised, states, &times, masks);
             let gradient = self.action_gradient(&forward);
             let (loss, g_a_bar) = denoising_loss_gradient(gradient.gradient(), &sigma, &eps, rows);
             (loss, self.backward(&forward, Some((&gradient, &g_a_bar)), None))
         })
+    }
+
+    /// One dropout mask per block on the host, `[rows, hidden]` each: `masks`' where given, ones
+    /// elsewhere (all ones for none).
+    pub(crate) fn host_masks(&self, masks: &[Option<Tensor<2>>], rows: usize) -> Vec<Vec<f32>> {
+        let ones = || vec![1.0f32; rows * self.input.d_out];
+        (0..self.blocks.len()).map(|i| masks.get(i).cloned().flatten().map_or_else(ones, host_values)).collect()
     }
 
     /// (M3) `eps_theta = -sigma df/da_t` for `rows` actions `noised` `[rows, |A|]` (and their

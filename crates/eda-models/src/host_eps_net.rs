@@ -21,7 +21,6 @@ pub struct HostEpsNet {
     body: HostBdm,
     head: HostLayer,
     hidden: usize,
-    blocks: usize,
 }
 
 /// A forward pass of a [`HostEpsNet`], with what its backward pass needs.
@@ -45,14 +44,14 @@ impl HostEpsNet {
         let config = &net.config().net;
         let unused_head = (vec![0.0f32; config.hidden], 0.0, (ParamId::new(), ParamId::new()));
         let body = HostBdm::from_parts(&net.inputs, &net.trunk, config.layer_norm_eps, unused_head);
-        Self { body, head: HostLayer::of(&net.head), hidden: config.hidden, blocks: config.blocks }
+        Self { body, head: HostLayer::of(&net.head), hidden: config.hidden }
     }
 
     /// `eps_theta(a_t, s, t)` on `rows` rows: actions `noised` `[rows, |A|]`, `states`
     /// `[rows, |S|]` (none for a state-free net), times `[rows]` and one dropout mask per block
     /// (`[rows, hidden]`; none for no dropout). Run it inside the rayon pool ([`crate::in_pool`]).
     pub fn forward(&self, rows: usize, noised: Vec<f32>, states: Option<Vec<f32>>, times: &[f32], masks: Option<Vec<Vec<f32>>>) -> HostEpsForward {
-        let masks = masks.unwrap_or_else(|| vec![vec![1.0f32; rows * self.hidden]; self.blocks]);
+        let masks = masks.unwrap_or_else(|| self.body.host_masks(&[], rows));
         let body = self.body.forward(rows, noised, states, times, masks);
         let (x, sigmoid_x) = body.trunk_output();
         let features: Vec<f32> = x.iter().zip(sigmoid_x).map(|(x, s)| x * s).collect();
@@ -83,8 +82,7 @@ impl HostEpsNet {
     pub fn denoising_loss_and_gradients(&self, batch: &NoisedBatch, masks: &[Option<Tensor<2>>]) -> (f64, GradientsParams) {
         let rows = batch.noised.dims()[0];
         let eps = host_values(batch.eps.clone());
-        let ones = || vec![1.0f32; rows * self.hidden];
-        let masks: Vec<Vec<f32>> = (0..self.blocks).map(|i| masks.get(i).cloned().flatten().map_or_else(ones, host_values)).collect();
+        let masks = self.body.host_masks(masks, rows);
         let (noised, states, times) = (host_values(batch.noised.clone()), batch.states.clone().map(host_values), host_values(batch.t.clone()));
         crate::in_pool(|| {
             let forward = self.forward(rows, noised, states, &times, Some(masks));
