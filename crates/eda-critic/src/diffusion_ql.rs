@@ -185,27 +185,10 @@ pub fn train_diffusion_ql(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use burn::module::{Module, ModuleVisitor, Param};
-    use eda_models::{standard_normal, EpsNetConfig, NetConfig};
+    use burn::module::Module;
+    use eda_models::{standard_normal, worst_relative_error, EpsNetConfig, NetConfig};
 
     use crate::{Iql, IqlNetConfig};
-
-    /// The largest relative error of `host`'s gradients over `model`'s parameters, against
-    /// autodiff's, and how many parameters each gives a gradient.
-    struct Compare<'a>(&'a GradientsParams, &'a GradientsParams, f32, usize, usize);
-
-    impl ModuleVisitor for Compare<'_> {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let values = |g: &GradientsParams| g.get::<D>(param.id).map(|t| t.into_data().iter::<f32>().collect::<Vec<_>>());
-            let (reference, written) = (values(self.0), values(self.1));
-            self.3 += reference.is_some() as usize;
-            self.4 += written.is_some() as usize;
-            if let (Some(reference), Some(written)) = (reference, written) {
-                let scale = reference.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-12);
-                self.2 = self.2.max(reference.iter().zip(&written).fold(0.0f32, |m, (a, b)| m.max((a - b).abs())) / scale);
-            }
-        }
-    }
 
     /// (DQL) on the host against autodiff's [`diffusion_ql_loss`] on a random IQL critic, with a
     /// box that clips some of the chain's actions: the same loss and every parameter's gradient
@@ -231,10 +214,8 @@ mod tests {
             let autodiff = GradientsParams::from_grads(loss.backward(), &policy);
             let (written_loss, written) = diffusion_ql_loss_and_gradients(&HostEpsNet::of(&policy), &chain, &critic.host().unwrap(), &host(&states), &host(&actions), eta, (&low, &high), &mut draws);
             assert!((written_loss - reference).abs() <= 1e-5 * (1.0 + reference.abs()), "eta {eta}: loss {written_loss} against {reference}");
-            let mut compare = Compare(&autodiff, &written, 0.0, 0, 0);
-            policy.visit(&mut compare);
-            assert_eq!(compare.3, compare.4, "eta {eta}: the same parameters get a gradient");
-            assert!(compare.2 < 1e-4, "eta {eta}: largest relative gradient error {:.2e}", compare.2);
+            let worst = worst_relative_error(&policy, &autodiff, &written);
+            assert!(worst < 1e-4, "eta {eta}: largest relative gradient error {worst:.2e}");
         }
     }
 }

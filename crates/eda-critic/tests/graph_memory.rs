@@ -7,9 +7,9 @@
 
 use burn::tensor::Device;
 use eda_critic::{train_iql, Iql, IqlConfig, IqlNetConfig};
-use eda_data::{TransitionColumns, Transitions, TransitionsMeta};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+
+mod common;
+use common::random_transitions;
 
 fn resident_mb() -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -20,19 +20,7 @@ fn resident_mb() -> f64 {
 #[test]
 fn host_iql_steps_leave_no_autodiff_graph_behind() {
     let rows = 20_000;
-    let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let mut values = |n: usize| (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<_>>();
-    let columns = TransitionColumns {
-        observations: values(rows * 17),
-        actions: values(rows * 6),
-        next_observations: values(rows * 17),
-        rewards: values(rows),
-        terminals: (0..rows).map(|i| i % 500 == 0).collect(),
-        timeouts: vec![false; rows],
-        episode_ids: vec![0; rows],
-    };
-    let meta = TransitionsMeta { environment: "test".into(), source: "random".into(), seed: 4, observation_dim: 17, action_dim: 6 };
-    let data = Transitions::new(meta, columns, "random").unwrap();
+    let data = random_transitions(rows, 17, 6, Some(500), 4);
     let device = Device::flex().autodiff();
     let iql = Iql::new(IqlNetConfig { state_dim: 17, action_dim: 6, hidden: vec![256, 256] }, 0, &device).unwrap();
     let config = IqlConfig { steps: 2000, ..IqlConfig::default() };

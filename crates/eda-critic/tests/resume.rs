@@ -4,26 +4,10 @@
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_critic::{advantage_weights, train_awr, train_diffusion_ql, train_iql, AwrConfig, Critic, DeterministicPolicy, DeterministicPolicyConfig, DiffusionQlConfig, Iql, IqlConfig, IqlNetConfig};
-use eda_data::{TransitionColumns, Transitions, TransitionsMeta};
 use eda_models::{EpsNet, EpsNetConfig, NetConfig, NoisePredictor, TrainingCheckpoint};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
-fn random_data(rows: usize) -> Transitions {
-    let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let mut vector = |n: usize| (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<_>>();
-    let columns = TransitionColumns {
-        observations: vector(rows * 3),
-        actions: vector(rows * 2),
-        next_observations: vector(rows * 3),
-        rewards: vector(rows),
-        terminals: (0..rows).map(|i| i % 7 == 0).collect(),
-        timeouts: vec![false; rows],
-        episode_ids: vec![0; rows],
-    };
-    let meta = TransitionsMeta { environment: "test".into(), source: "random".into(), seed: 4, observation_dim: 3, action_dim: 2 };
-    Transitions::new(meta, columns, "random").unwrap()
-}
+mod common;
+use common::random_transitions;
 
 fn probe(device: &Device) -> (Tensor<2>, Tensor<2>) {
     let s = Tensor::from_data(TensorData::new((0..30).map(|i| (i as f32 - 15.0) / 10.0).collect::<Vec<_>>(), [10, 3]), device);
@@ -63,7 +47,7 @@ fn killed_and_resumed<T>(checkpoint: &TrainingCheckpoint, train: impl Fn(Option<
 #[test]
 fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
     let device = Device::flex().autodiff();
-    let data = random_data(200);
+    let data = random_transitions(200, 3, 2, Some(7), 4);
     let net = IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![32, 32] };
     let config = IqlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, target_rate: 0.05, ..IqlConfig::default() };
     let iql_run = |checkpoint: Option<&TrainingCheckpoint>, on_step: &mut dyn FnMut(usize)| {
@@ -91,7 +75,7 @@ fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
 #[test]
 fn a_resumed_diffusion_ql_run_equals_an_uninterrupted_one() {
     let device = Device::flex().autodiff();
-    let data = random_data(200);
+    let data = random_transitions(200, 3, 2, Some(7), 4);
     let critic = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16] }, 3, &device).unwrap().no_grad();
     let config = DiffusionQlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, ..DiffusionQlConfig::default() };
     let net = NetConfig { action_dim: 2, state_dim: 3, action_width: 16, state_width: 16, hidden: 64, blocks: 1, expansion: 2, dropout: 0.0, ..NetConfig::default() };

@@ -3,9 +3,9 @@
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::tensor::{Device, Tensor};
 use eda_critic::{train_iql, Iql, IqlConfig, IqlNetConfig, TwinQ};
-use eda_data::{TransitionColumns, Transitions, TransitionsMeta};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+
+mod common;
+use common::random_transitions;
 
 struct Flatten(Vec<f32>);
 
@@ -21,22 +21,6 @@ fn weights(q: &TwinQ) -> Vec<f32> {
     flatten.0
 }
 
-fn random_data(rows: usize) -> Transitions {
-    let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let mut vector = |n: usize| (0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<_>>();
-    let columns = TransitionColumns {
-        observations: vector(rows * 3),
-        actions: vector(rows * 2),
-        next_observations: vector(rows * 3),
-        rewards: vector(rows),
-        terminals: vec![false; rows],
-        timeouts: vec![false; rows],
-        episode_ids: vec![0; rows],
-    };
-    let meta = TransitionsMeta { environment: "test".into(), source: "random".into(), seed: 3, observation_dim: 3, action_dim: 2 };
-    Transitions::new(meta, columns, "random").unwrap()
-}
-
 #[test]
 fn one_step_moves_the_target_by_the_ema_rule() {
     let device = Device::flex().autodiff();
@@ -46,7 +30,7 @@ fn one_step_moves_the_target_by_the_ema_rule() {
 
     let rate = 0.005;
     let config = IqlConfig { steps: 1, batch_size: 32, target_rate: rate, learning_rate: 1e-2, ..IqlConfig::default() };
-    let iql = train_iql(iql, &random_data(64), &config, 0, &device, None, |_, _| {}).unwrap();
+    let iql = train_iql(iql, &random_transitions(64, 3, 2, None, 3), &config, 0, &device, None, |_, _| {}).unwrap();
     let online_after = weights(iql.online_q());
     let target_after = weights(iql.target_q());
     let moved = online_after.iter().zip(&online_before).filter(|(a, b)| a != b).count();

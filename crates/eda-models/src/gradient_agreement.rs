@@ -1,5 +1,6 @@
-//! Tests' yardstick for hand-written gradients: each parameter's gradient against burn
-//! autodiff's, relative to the largest entry of autodiff's.
+//! The yardstick for hand-written gradients, here and in the crates that write their own:
+//! each parameter's gradient against burn autodiff's, relative to the largest entry of
+//! autodiff's.
 
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
@@ -29,7 +30,7 @@ impl ModuleVisitor for Compare<'_> {
 
 /// The largest relative error of `host`'s gradients over `model`'s parameters; panics unless
 /// both give a gradient to the same number of parameters.
-pub(crate) fn worst_relative_error(model: &impl Module, autodiff: &GradientsParams, host: &GradientsParams) -> f64 {
+pub fn worst_relative_error(model: &impl Module, autodiff: &GradientsParams, host: &GradientsParams) -> f64 {
     let mut compare = Compare { autodiff, host, worst: 0.0, with_gradient: (0, 0) };
     model.visit(&mut compare);
     assert_eq!(compare.with_gradient.0, compare.with_gradient.1, "the same parameters get a gradient");

@@ -16,7 +16,6 @@ mod eps_net;
 mod error;
 mod gaussian_policy;
 mod gmm;
-#[cfg(test)]
 mod gradient_agreement;
 mod host_bdm;
 mod host_eps_net;
@@ -50,6 +49,7 @@ pub use eps_net::{EpsNet, EpsNetConfig};
 pub use error::ModelError;
 pub use gaussian_policy::{GaussianPolicy, GaussianPolicyConfig};
 pub use gmm::{Gmm, GmmConfig, MixtureParams};
+pub use gradient_agreement::worst_relative_error;
 pub use host_bdm::{in_pool, HostActionGradient, HostBdm, HostForward};
 pub use host_eps_net::{squared_error_gradient, HostEpsForward, HostEpsNet};
 pub use host_mlp::{HostMlp, MlpActivations};
