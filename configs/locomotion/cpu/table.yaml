@@ -11,7 +11,9 @@
 # not read by it) and the weight average (ema 0.995). The paper's recipe on the same cache is
 # paper-recipe.yaml.
 #
-# About 5 h from nothing on two cores, more than one sitting: run it a few rows at a time
+# About 7 h from nothing on two cores (5200-5900 stage seconds a row measured, half of it the
+# critics; the ten methods without DPO, Plackett-Luce, IPO and Diffusion-QL about 5 h), more
+# than one sitting: run it a few rows at a time
 # (`eda run configs/locomotion/cpu/table.yaml --datasets hopper-medium,walker2d-medium`);
 # every finished run is committed under results/locomotion/runs/ and taken from there later.
 include: table-base.yaml
