@@ -48,7 +48,7 @@ fn main() {
     let meta = TransitionsMeta { environment: "chain".into(), source: "example".into(), seed: 0, observation_dim: N, action_dim: 1 };
     let data = Transitions::new(meta, c, "chain").expect("a valid set");
     let device = Device::flex().autodiff();
-    let iql = Iql::new(IqlNetConfig { state_dim: N, action_dim: 1, hidden: vec![64, 64] }, 0, &device).expect("valid");
+    let iql = Iql::new(IqlNetConfig { state_dim: N, action_dim: 1, hidden: vec![64, 64], layer_norm: false }, 0, &device).expect("valid");
     let config = IqlConfig { expectile: 0.9, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps: 4000, reward_scale: 1.0 };
     let iql = train_iql(iql, &data, &config, 0, &device, None, |_, _| {}).expect("training").valid();
     let eye: Vec<f32> = (0..N).flat_map(one_hot).collect();

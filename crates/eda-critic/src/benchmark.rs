@@ -69,7 +69,7 @@ pub fn diffusion_ql_step(net: &eda_models::NetConfig, critic: &[usize], batch: u
     let config = DiffusionQlConfig::default();
     let chain = config.chain();
     let (s, a) = (net.state_dim, net.action_dim);
-    let iql = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: critic.to_vec() }, 0, &ad).expect("benchmark config is valid").no_grad();
+    let iql = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: critic.to_vec(), layer_norm: false }, 0, &ad).expect("benchmark config is valid").no_grad();
     let host_critic = iql.host().expect("IQL has a host path");
     let mut policy = Some(EpsNet::new(EpsNetConfig { net: net.clone(), schedule: chain.schedule }, 0, &ad).expect("benchmark config is valid"));
     let mut adam = Adam::new(3e-4);

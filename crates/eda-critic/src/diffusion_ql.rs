@@ -201,7 +201,7 @@ mod tests {
         let net = NetConfig { action_dim, state_dim, action_width: 8, state_width: 6, fourier_features: 1, hidden: 16, blocks: 2, expansion: 2, dropout: 0.0, ..Default::default() };
         let chain = DdpmChain::diffusion_ql(5);
         let policy = EpsNet::new(EpsNetConfig { net, schedule: chain.schedule }, 3, &device).unwrap();
-        let critic = Iql::new(IqlNetConfig { state_dim, action_dim, hidden: vec![24, 24] }, 4, &device).unwrap().no_grad();
+        let critic = Iql::new(IqlNetConfig { state_dim, action_dim, hidden: vec![24, 24], layer_norm: false }, 4, &device).unwrap().no_grad();
         let (low, high) = (vec![-1.0f32; action_dim], vec![1.0f32; action_dim]);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let states = standard_normal(rows, state_dim, &mut rng, &device);

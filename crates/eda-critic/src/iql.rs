@@ -20,12 +20,17 @@ pub struct IqlNetConfig {
     pub action_dim: usize,
     /// Hidden widths of every network (Q1, Q2 and V).
     pub hidden: Vec<usize>,
+    /// A LayerNorm after every hidden layer of Q1 and Q2 (not V), which bounds how far Q can
+    /// extrapolate away from the data's actions (Ball et al. 2023). Off by default; left out of
+    /// the serialised config when off, so that earlier checkpoints and cache keys stay valid.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub layer_norm: bool,
 }
 
 impl Default for IqlNetConfig {
     /// The reference sizes: hopper's |S| = 11, |A| = 3 are set per task; 256-256 MLPs.
     fn default() -> Self {
-        Self { state_dim: 17, action_dim: 6, hidden: vec![256, 256] }
+        Self { state_dim: 17, action_dim: 6, hidden: vec![256, 256], layer_norm: false }
     }
 }
 
@@ -52,9 +57,10 @@ impl Iql {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let q_rng = rng.clone();
-        let q = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut rng, device);
+        let twin = if config.layer_norm { TwinQ::with_layer_norm } else { TwinQ::new };
+        let q = twin(config.state_dim, config.action_dim, &config.hidden, &mut rng, device);
         // Same draws, new parameter ids: equal weights, but a separate module for the optimiser.
-        let q_target = TwinQ::new(config.state_dim, config.action_dim, &config.hidden, &mut q_rng.clone(), device).no_grad();
+        let q_target = twin(config.state_dim, config.action_dim, &config.hidden, &mut q_rng.clone(), device).no_grad();
         let value = Mlp::new(&[&[config.state_dim], config.hidden.as_slice(), &[1]].concat(), &mut rng, device);
         Ok(with_seeded_ids(Self { q, q_target, value, config }, "iql", seed))
     }
@@ -108,8 +114,9 @@ impl Critic for Iql {
         self.q_target.min(states, actions)
     }
 
+    /// None with LayerNorm, which the host pass does not have.
     fn host(&self) -> Option<HostCritic> {
-        Some(HostCritic::of(&self.q_target, self.config.state_dim))
+        (!self.config.layer_norm).then(|| HostCritic::of(&self.q_target, self.config.state_dim))
     }
 }
 

@@ -108,9 +108,9 @@ pub fn train_iql(
 
 /// One IQL step on one minibatch. On the Flex CPU backend the gradients are formed by hand
 /// ([`host_update`]: the same numbers bit for bit, without an autodiff graph); elsewhere by
-/// burn's autodiff ([`graph_update`]).
+/// burn's autodiff ([`graph_update`]), as is a critic with LayerNorm, which the host pass lacks.
 pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
-    if batch.states.device() == Device::flex().autodiff() {
+    if batch.states.device() == Device::flex().autodiff() && !iql.config().layer_norm {
         host_update(iql, adam, batch, config)
     } else {
         graph_update(iql, adam, batch, config)
@@ -209,7 +209,7 @@ mod tests {
     #[test]
     fn the_host_step_is_the_autodiff_step_bit_for_bit() {
         let device = Device::flex().autodiff();
-        for (net, rows) in [(IqlNetConfig::default(), 256), (IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40] }, 37)] {
+        for (net, rows) in [(IqlNetConfig::default(), 256), (IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40], layer_norm: false }, 37)] {
             let start = Iql::new(net.clone(), 3, &device).unwrap();
             let config = IqlConfig { expectile: 0.7, discount: 0.99, ..IqlConfig::default() };
             let (mut host, mut graph) = (start.clone(), start.clone());

@@ -59,7 +59,7 @@ fn advantage_weights_are_clipped_exponentiated_advantages() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let data = two_state_data(64, &mut rng);
     let device = Device::flex();
-    let critic = Iql::new(IqlNetConfig { state_dim: 2, action_dim: 1, hidden: vec![8] }, 3, &device).unwrap();
+    let critic = Iql::new(IqlNetConfig { state_dim: 2, action_dim: 1, hidden: vec![8], layer_norm: false }, 3, &device).unwrap();
     // The clip set at the median unclipped weight, so half the rows hit it.
     let unclipped = advantage_weights(&critic, &data, &AwrConfig { inverse_temperature: 10.0, max_weight: 1e30, ..AwrConfig::default() }, &device).unwrap();
     let mut sorted = unclipped.clone();

@@ -22,7 +22,7 @@ fn host_iql_steps_leave_no_autodiff_graph_behind() {
     let rows = 20_000;
     let data = random_transitions(rows, 17, 6, Some(500), 4);
     let device = Device::flex().autodiff();
-    let iql = Iql::new(IqlNetConfig { state_dim: 17, action_dim: 6, hidden: vec![256, 256] }, 0, &device).unwrap();
+    let iql = Iql::new(IqlNetConfig { state_dim: 17, action_dim: 6, hidden: vec![256, 256], layer_norm: false }, 0, &device).unwrap();
     let config = IqlConfig { steps: 2000, ..IqlConfig::default() };
     let mut at = (0.0, 0.0);
     train_iql(iql, &data, &config, 0, &device, None, |step, _| match step {

@@ -87,8 +87,8 @@ fn config(expectile: f64, steps: usize) -> IqlConfig {
     IqlConfig { expectile, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps, reward_scale: 1.0 }
 }
 
-fn net(states: usize) -> IqlNetConfig {
-    IqlNetConfig { state_dim: states, action_dim: 1, hidden: vec![64, 64] }
+fn net(states: usize, layer_norm: bool) -> IqlNetConfig {
+    IqlNetConfig { state_dim: states, action_dim: 1, hidden: vec![64, 64], layer_norm }
 }
 
 /// V(s) of the trained critic for every one-hot state.
@@ -104,8 +104,12 @@ fn max_relative_error(learned: &[f64], exact: &[f64]) -> f64 {
 }
 
 fn train(data: &Transitions, states: usize, config: &IqlConfig) -> Iql {
+    train_with(data, states, config, false)
+}
+
+fn train_with(data: &Transitions, states: usize, config: &IqlConfig, layer_norm: bool) -> Iql {
     let device = Device::flex().autodiff();
-    let iql = Iql::new(net(states), 1, &device).unwrap();
+    let iql = Iql::new(net(states, layer_norm), 1, &device).unwrap();
     train_iql(iql, data, config, 2, &device, None, |_, _| {}).unwrap().valid()
 }
 
@@ -120,6 +124,34 @@ fn high_expectile_approaches_the_in_support_optimum() {
     eprintln!("tau {tau}: learned V {learned:.4?}\n  in-support optimum {optimal:.4?}: max relative error {vs_optimal:.4}\n  exact tau-expectile DP {expectile_fixed_point:.4?}: max relative error {vs_fixed_point:.4}");
     assert!(vs_fixed_point < 0.03, "IQL misses its own fixed point by {vs_fixed_point}");
     assert!(vs_optimal < 0.04, "IQL at tau {tau} misses the in-support optimum by {vs_optimal}");
+}
+
+/// The same fixed point with LayerNorm in both Q networks (`IqlNetConfig::layer_norm`, trained
+/// through burn's autodiff), and a checkpoint of it that gives the same Q after loading.
+#[test]
+fn a_critic_with_layer_norm_reaches_the_same_fixed_point_and_survives_a_checkpoint() {
+    let tau = 0.99;
+    let expectile_fixed_point = chain_values(|q| expectile(q, tau));
+    let iql = train_with(&chain_data(), STATES, &config(tau, 6000), true);
+    let learned = learned_values(&iql, STATES);
+    let error = max_relative_error(&learned, &expectile_fixed_point);
+    eprintln!("layer norm, tau {tau}: learned V {learned:.4?}, exact {expectile_fixed_point:.4?}: max relative error {error:.4}");
+    assert!(error < 0.03, "IQL with LayerNorm misses its fixed point by {error}");
+    assert!(iql.host().is_none(), "the host pass has no LayerNorm, so a normed critic must not offer it");
+
+    let device = Device::flex();
+    let path = std::env::temp_dir().join(format!("eda-iql-layer-norm-{}.ckpt", std::process::id()));
+    eda_models::checkpoint::save(&iql, &path).unwrap();
+    let loaded: Iql = eda_models::checkpoint::load(&path, &device).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    assert!(loaded.config().layer_norm);
+    let states: Vec<f32> = (0..STATES).flat_map(|s| one_hot(s, STATES)).collect();
+    let q = |c: &Iql| -> Vec<f32> {
+        let s = Tensor::from_data(TensorData::new(states.clone(), [STATES, STATES]), &device);
+        let a = Tensor::from_data(TensorData::new(vec![0.8f32; STATES], [STATES, 1]), &device);
+        c.q(s, a).into_data().iter::<f32>().collect()
+    };
+    assert_eq!(q(&iql), q(&loaded));
 }
 
 #[test]

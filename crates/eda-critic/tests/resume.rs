@@ -48,7 +48,7 @@ fn killed_and_resumed<T>(checkpoint: &TrainingCheckpoint, train: impl Fn(Option<
 fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
     let device = Device::flex().autodiff();
     let data = random_transitions(200, 3, 2, Some(7), 4);
-    let net = IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![32, 32] };
+    let net = IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![32, 32], layer_norm: false };
     let config = IqlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, target_rate: 0.05, ..IqlConfig::default() };
     let iql_run = |checkpoint: Option<&TrainingCheckpoint>, on_step: &mut dyn FnMut(usize)| {
         train_iql(Iql::new(net.clone(), 1, &device).unwrap(), &data, &config, 9, &device, checkpoint, |s, _| on_step(s)).unwrap()
@@ -76,7 +76,7 @@ fn resumed_iql_and_awr_runs_equal_uninterrupted_ones() {
 fn a_resumed_diffusion_ql_run_equals_an_uninterrupted_one() {
     let device = Device::flex().autodiff();
     let data = random_transitions(200, 3, 2, Some(7), 4);
-    let critic = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16] }, 3, &device).unwrap().no_grad();
+    let critic = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16], layer_norm: false }, 3, &device).unwrap().no_grad();
     let config = DiffusionQlConfig { steps: 40, batch_size: 32, learning_rate: 1e-3, ..DiffusionQlConfig::default() };
     let net = NetConfig { action_dim: 2, state_dim: 3, action_width: 16, state_width: 16, hidden: 64, blocks: 1, expansion: 2, dropout: 0.0, ..NetConfig::default() };
     let fresh = || EpsNet::new(EpsNetConfig { net: net.clone(), schedule: config.chain().schedule }, 6, &device).unwrap();

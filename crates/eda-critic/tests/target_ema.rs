@@ -24,7 +24,7 @@ fn weights(q: &TwinQ) -> Vec<f32> {
 #[test]
 fn one_step_moves_the_target_by_the_ema_rule() {
     let device = Device::flex().autodiff();
-    let iql = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16, 16] }, 0, &device).unwrap();
+    let iql = Iql::new(IqlNetConfig { state_dim: 3, action_dim: 2, hidden: vec![16, 16], layer_norm: false }, 0, &device).unwrap();
     let online_before = weights(iql.online_q());
     assert_eq!(weights(iql.target_q()), online_before, "the target starts as a copy");
 

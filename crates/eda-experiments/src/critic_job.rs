@@ -79,7 +79,7 @@ pub fn run_critic_job(data: &Path, job: &CriticJob, seed: u64, out: &Path, devic
         out.display()
     );
     let train_device = device.clone().autodiff();
-    let net = IqlNetConfig { state_dim: meta.observation_dim, action_dim: meta.action_dim, hidden: job.hidden.clone() };
+    let net = IqlNetConfig { state_dim: meta.observation_dim, action_dim: meta.action_dim, hidden: job.hidden.clone(), layer_norm: false };
     let iql = Iql::new(net, seed, &train_device).map_err(|e| ExperimentError::Stage { stage: "critic".into(), why: e.to_string() })?;
     let checkpoint = TrainingCheckpoint { path: out.join("critic.partial"), every: job.checkpoint_every, stop: Some(termination::stop_request(1)) };
 

@@ -303,6 +303,10 @@ pub struct LocomotionConfig {
     pub pretrain: PretrainConfig,
     /// Hidden widths of the Gaussian and GMM policies, the AWR policy and the critics.
     pub hidden: Vec<usize>,
+    /// The IQL critic's Q networks with a LayerNorm after every hidden layer
+    /// (`IqlNetConfig::layer_norm`; default: off, as in IQL's reference code).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub critic_layer_norm: bool,
     /// GMM components.
     pub gmm_components: usize,
     /// IQL (its `reward_scale` is set from the dataset: 1000 / (max - min episode return)).
@@ -386,6 +390,7 @@ impl Default for LocomotionConfig {
             best_of: 4,
             best_of_lean: None,
             remove_critic_lean: false,
+            critic_layer_norm: false,
             idql: IdqlConfig::default(),
             qgpo: QgpoConfig::default(),
             // The behavior models' 5000 steps x 256.

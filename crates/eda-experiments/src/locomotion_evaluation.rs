@@ -283,7 +283,7 @@ mod tests {
         let (s, a, n, rows) = (3, 2, 4, 5);
         let net = NetConfig { state_dim: s, action_dim: a, action_width: 8, state_width: 8, hidden: 48, blocks: 1, ..NetConfig::toy() };
         let model = Bdm::new(BdmConfig { net, ..Default::default() }, 0, &device).unwrap();
-        let critic = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: vec![8] }, 0, &device).unwrap();
+        let critic = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: vec![8], layer_norm: false }, 0, &device).unwrap();
         let solver = DpmSolver::new(DpmSolverConfig::default(), model.config().schedule).unwrap();
         let states = || Tensor::<2>::from_data(TensorData::new((0..rows * s).map(|i| i as f32 / 10.0).collect::<Vec<f32>>(), [rows, s]), &device);
         let candidates: Vec<f32> = solver.sample(&model, Some(states()), rows, n, &mut ChaCha8Rng::seed_from_u64(3), &device).unwrap().into_data().iter::<f32>().collect();

@@ -46,7 +46,10 @@ impl Keys {
     pub(crate) fn of(c: &LocomotionConfig) -> Result<Self, ExperimentError> {
         let dataset = stage_key("dataset", &(c.dataset, snapshot_digest(c)?, c.dataset_size, c.dataset_seed));
         let behavior = stage_key("behavior", &(&dataset, c.task_net(), &c.pretrain, c.seed));
-        let critic = stage_key("critic", &(&dataset, &c.hidden, &c.critic, c.seed));
+        let critic = match c.critic_layer_norm {
+            false => stage_key("critic", &(&dataset, &c.hidden, &c.critic, c.seed)),
+            true => stage_key("critic", &(&dataset, &c.hidden, &c.critic, c.seed, "layer-norm")),
+        };
         let set = stage_key("alignment_set", &(&behavior, &critic, c.k, c.alignment_fraction, &c.sampler, c.seed));
         let mut models = BTreeMap::new();
         for &method in &c.methods {

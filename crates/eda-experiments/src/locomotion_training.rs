@@ -122,7 +122,7 @@ impl LocomotionStages<'_> {
                         pretrain(model, data, &c.pretrain, seed, device, Some(checkpoint), on_step).map(AnyModel::Gmm).map_err(|e| err(&e))
                     }
                     Stage::Critic => {
-                        let iql = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: c.hidden.clone() }, seed, device).map_err(|e| err(&e))?;
+                        let iql = Iql::new(IqlNetConfig { state_dim: s, action_dim: a, hidden: c.hidden.clone(), layer_norm: c.critic_layer_norm }, seed, device).map_err(|e| err(&e))?;
                         let config = critic_config(c, &set)?;
                         train_iql(iql, &set, &config, seed, device, Some(checkpoint), |step, l| on_step(step, l.q)).map(AnyModel::Iql).map_err(|e| err(&e))
                     }

@@ -91,7 +91,7 @@ pub fn stage_table(runs: &[LocomotionRun], steps: usize, device: &Device, log: &
         together.push(both.iter().sum::<f64>() / both.len() as f64);
     }
     let net = c.task_net();
-    let iql_net = IqlNetConfig { state_dim: net.state_dim, action_dim: net.action_dim, hidden: c.hidden.clone() };
+    let iql_net = IqlNetConfig { state_dim: net.state_dim, action_dim: net.action_dim, hidden: c.hidden.clone(), layer_norm: c.critic_layer_norm };
     let bench = [eda_models::benchmark::bdm_train_step(&net, c.pretrain.batch_size, device).millis, eda_critic::benchmark::iql_update(&iql_net, c.critic.batch_size, device).millis];
     let rayon = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "unset (one per core)".into());
     let mut table = format!(

@@ -28,6 +28,12 @@ impl Dense {
         }
     }
 
+    /// The layer with `W` and `b` multiplied by `c` (for tests of scale invariance).
+    #[cfg(test)]
+    pub(crate) fn scaled(self, c: f32) -> Self {
+        Self { weight: Param::from_tensor(self.weight.val() * c), bias: Param::from_tensor(self.bias.val() * c) }
+    }
+
     /// `x W + b`.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()

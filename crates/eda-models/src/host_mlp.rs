@@ -95,8 +95,10 @@ impl HostLayer {
 }
 
 impl HostMlp {
-    /// A copy of `mlp`'s current weights.
+    /// A copy of `mlp`'s current weights. The host pass has no LayerNorm, so a normed MLP
+    /// (`Mlp::with_layer_norm`) must take burn's path instead.
     pub fn of(mlp: &Mlp) -> Self {
+        assert!(!mlp.has_layer_norm(), "HostMlp has no LayerNorm: use burn's forward pass for a normed Mlp");
         Self { layers: mlp.layers().iter().map(HostLayer::of).collect() }
     }
 

@@ -21,6 +21,17 @@ impl TwinQ {
         Self { q1: Mlp::new(&sizes, rng, device), q2: Mlp::new(&sizes, rng, device) }
     }
 
+    /// The same networks with a LayerNorm after every hidden layer ([`Mlp::with_layer_norm`]).
+    pub fn with_layer_norm(state_dim: usize, action_dim: usize, hidden: &[usize], rng: &mut impl Rng, device: &Device) -> Self {
+        let sizes = [&[state_dim + action_dim], hidden, &[1]].concat();
+        Self { q1: Mlp::with_layer_norm(&sizes, rng, device), q2: Mlp::with_layer_norm(&sizes, rng, device) }
+    }
+
+    /// Whether the networks are normalised.
+    pub fn has_layer_norm(&self) -> bool {
+        self.q1.has_layer_norm()
+    }
+
     /// The two networks, `Q1` first.
     pub fn networks(&self) -> [&Mlp; 2] {
         [&self.q1, &self.q2]
