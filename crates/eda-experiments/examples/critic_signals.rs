@@ -20,31 +20,10 @@ use eda_align::AlignmentSet;
 use eda_critic::{Critic, Iql};
 use eda_data::Transitions;
 use eda_experiments::critic_lean::shared_lean;
+use eda_experiments::critic_ranking::{pearson, spearman};
 
 const DISCOUNT: f64 = 0.99;
 const CUT_MARGIN: usize = 300;
-
-fn ranks(v: &[f64]) -> Vec<f64> {
-    let mut order: Vec<usize> = (0..v.len()).collect();
-    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    let mut r = vec![0.0; v.len()];
-    for (rank, &i) in order.iter().enumerate() {
-        r[i] = rank as f64;
-    }
-    r
-}
-
-fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        ab += (x - ma) * (y - mb);
-        aa += (x - ma).powi(2);
-        bb += (y - mb).powi(2);
-    }
-    if aa == 0.0 || bb == 0.0 { 0.0 } else { ab / (aa * bb).sqrt() }
-}
 
 fn variance(v: &[f64]) -> f64 {
     let m = v.iter().sum::<f64>() / v.len() as f64;
@@ -73,15 +52,15 @@ fn twin_agreement(iql: &Iql, set: &AlignmentSet, device: &Device) -> Result<(f64
     });
     let lean_free = |q: Vec<f32>| shared_lean(&AlignmentSet { values: q.clone(), ..set.clone() }).map(|lean| lean.remove(&q, &set.actions));
     let (q1, q2) = (lean_free(q1)?, lean_free(q2)?);
-    let (mut spearman, mut disagreement, mut signal) = (0.0, 0.0, 0.0);
+    let (mut agreement, mut disagreement, mut signal) = (0.0, 0.0, 0.0);
     for i in 0..n {
         let x: Vec<f64> = q1[i * k..(i + 1) * k].iter().map(|&v| f64::from(v)).collect();
         let y: Vec<f64> = q2[i * k..(i + 1) * k].iter().map(|&v| f64::from(v)).collect();
-        spearman += pearson(&ranks(&x), &ranks(&y));
+        agreement += spearman(&x, &y);
         disagreement += variance(&x.iter().zip(&y).map(|(a, b)| (a - b) / 2.0).collect::<Vec<_>>());
         signal += variance(&x.iter().zip(&y).map(|(a, b)| (a + b) / 2.0).collect::<Vec<_>>());
     }
-    Ok((spearman / n as f64, disagreement / signal))
+    Ok((agreement / n as f64, disagreement / signal))
 }
 
 /// Spearman and Pearson of `Q - V` against `G - V` on the dataset's transitions.
@@ -110,7 +89,7 @@ fn advantage_against_return(iql: &Iql, data: &Transitions, reward_scale: f64, de
         }
         end = start;
     }
-    (pearson(&ranks(&advantage), &ranks(&excess)), pearson(&advantage, &excess), advantage.len())
+    (spearman(&advantage, &excess), pearson(&advantage, &excess), advantage.len())
 }
 
 fn main() {

@@ -27,11 +27,6 @@ impl TwinQ {
         Self { q1: Mlp::with_layer_norm(&sizes, rng, device), q2: Mlp::with_layer_norm(&sizes, rng, device) }
     }
 
-    /// Whether the networks are normalised.
-    pub fn has_layer_norm(&self) -> bool {
-        self.q1.has_layer_norm()
-    }
-
     /// The two networks, `Q1` first.
     pub fn networks(&self) -> [&Mlp; 2] {
         [&self.q1, &self.q2]
