@@ -55,7 +55,8 @@ fn timed_update(net: &IqlNetConfig, batch: usize, device: &Device, update: Updat
     let q = mlp_macs(&[&[net.state_dim + net.action_dim], net.hidden.as_slice(), &[1]].concat());
     let v = mlp_macs(&[&[net.state_dim], net.hidden.as_slice(), &[1]].concat());
     let macs = 2.0 * q + 3.0 * v + v + 2.0 * 3.0 * q;
-    BenchRow { name: format!("IQL update (V, twin Q, EMA), batch {batch}{label}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
+    let normed = if net.layer_norm { ", LayerNorm in Q" } else { "" };
+    BenchRow { name: format!("IQL update (V, twin Q, EMA), batch {batch}{normed}{label}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
 }
 
 /// One Diffusion-QL policy step at `batch` (BC loss, the 5-step chain, the critic's Q and the
@@ -111,8 +112,18 @@ pub fn awr_step(net: &IqlNetConfig, batch: usize, device: &Device) -> BenchRow {
     BenchRow { name: format!("AWR policy step, batch {batch}"), millis, gflop: 2.0 * macs * batch as f64 / 1e9, throughput: None }
 }
 
-/// The crate's table at the reference sizes (|S| = 17, |A| = 6, 256-256 networks).
+/// The crate's table at the reference sizes (|S| = 17, |A| = 6, 256-256 networks), plain and
+/// with LayerNorm in the Q networks (`IqlNetConfig::layer_norm`).
 pub fn reference_table(device: &Device) -> Vec<BenchRow> {
     let net = IqlNetConfig::default();
-    vec![iql_update(&net, 256, device), iql_update_autodiff(&net, 256, device), iql_update(&net, 1024, device), iql_update_autodiff(&net, 1024, device), awr_step(&net, 256, device)]
+    let normed = IqlNetConfig { layer_norm: true, ..net.clone() };
+    vec![
+        iql_update(&net, 256, device),
+        iql_update_autodiff(&net, 256, device),
+        iql_update(&normed, 256, device),
+        iql_update_autodiff(&normed, 256, device),
+        iql_update(&net, 1024, device),
+        iql_update_autodiff(&net, 1024, device),
+        awr_step(&net, 256, device),
+    ]
 }

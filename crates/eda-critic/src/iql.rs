@@ -114,9 +114,8 @@ impl Critic for Iql {
         self.q_target.min(states, actions)
     }
 
-    /// None with LayerNorm, which the host pass does not have.
     fn host(&self) -> Option<HostCritic> {
-        (!self.config.layer_norm).then(|| HostCritic::of(&self.q_target, self.config.state_dim))
+        Some(HostCritic::of(&self.q_target, self.config.state_dim))
     }
 }
 

@@ -107,10 +107,10 @@ pub fn train_iql(
 }
 
 /// One IQL step on one minibatch. On the Flex CPU backend the gradients are formed by hand
-/// ([`host_update`]: the same numbers bit for bit, without an autodiff graph); elsewhere by
-/// burn's autodiff ([`graph_update`]), as is a critic with LayerNorm, which the host pass lacks.
+/// ([`host_update`]: without an autodiff graph, the same numbers bit for bit, or to float
+/// rounding with LayerNorm); elsewhere by burn's autodiff ([`graph_update`]).
 pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
-    if batch.states.device() == Device::flex().autodiff() && !iql.config().layer_norm {
+    if batch.states.device() == Device::flex().autodiff() {
         host_update(iql, adam, batch, config)
     } else {
         graph_update(iql, adam, batch, config)
@@ -223,5 +223,30 @@ mod tests {
             }
             assert_ne!(bits(&host), bits(&start), "the steps moved the weights");
         }
+    }
+
+    /// With LayerNorm in the Q networks the host step sums LayerNorm's statistics in another
+    /// order than burn, so it matches the autodiff step to float rounding: the same losses and
+    /// weights within 1e-5 after four steps.
+    #[test]
+    fn the_host_step_with_layer_norm_is_the_autodiff_step_to_rounding() {
+        let device = Device::flex().autodiff();
+        let net = IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40], layer_norm: true };
+        let start = Iql::new(net.clone(), 3, &device).unwrap();
+        let config = IqlConfig::default();
+        let (mut host, mut graph) = (start.clone(), start.clone());
+        let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
+        for step in 0..4 {
+            let (h, host_losses) = host_update(host, &mut host_adam, batch(37, &net, step, &device), &config).unwrap();
+            let (g, graph_losses) = graph_update(graph, &mut graph_adam, batch(37, &net, step, &device), &config).unwrap();
+            for (a, b) in [(host_losses.value, graph_losses.value), (host_losses.q, graph_losses.q)] {
+                assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "losses at step {step}: {host_losses:?} against {graph_losses:?}");
+            }
+            (host, graph) = (h, g);
+        }
+        let values = |iql: &Iql| bits(iql).into_iter().map(f32::from_bits).collect::<Vec<_>>();
+        let worst = values(&host).iter().zip(values(&graph)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps");
+        assert_ne!(bits(&host), bits(&start), "the steps moved the weights");
     }
 }

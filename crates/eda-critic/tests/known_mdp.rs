@@ -127,7 +127,8 @@ fn high_expectile_approaches_the_in_support_optimum() {
 }
 
 /// The same fixed point with LayerNorm in both Q networks (`IqlNetConfig::layer_norm`, trained
-/// through burn's autodiff), and a checkpoint of it that gives the same Q after loading.
+/// by the host step), a checkpoint of it that gives the same Q after loading, and its host
+/// critic's Q equal to burn's to rounding.
 #[test]
 fn a_critic_with_layer_norm_reaches_the_same_fixed_point_and_survives_a_checkpoint() {
     let tau = 0.99;
@@ -137,7 +138,6 @@ fn a_critic_with_layer_norm_reaches_the_same_fixed_point_and_survives_a_checkpoi
     let error = max_relative_error(&learned, &expectile_fixed_point);
     eprintln!("layer norm, tau {tau}: learned V {learned:.4?}, exact {expectile_fixed_point:.4?}: max relative error {error:.4}");
     assert!(error < 0.03, "IQL with LayerNorm misses its fixed point by {error}");
-    assert!(iql.host().is_none(), "the host pass has no LayerNorm, so a normed critic must not offer it");
 
     let device = Device::flex();
     let path = std::env::temp_dir().join(format!("eda-iql-layer-norm-{}.ckpt", std::process::id()));
@@ -152,6 +152,9 @@ fn a_critic_with_layer_norm_reaches_the_same_fixed_point_and_survives_a_checkpoi
         c.q(s, a).into_data().iter::<f32>().collect()
     };
     assert_eq!(q(&iql), q(&loaded));
+    let (host_q, _) = iql.host().expect("a host critic").q_and_action_gradient(&states, &vec![0.8f32; STATES], STATES);
+    let burn_q = q(&iql);
+    assert!(host_q.iter().zip(&burn_q).all(|(h, b)| (h - b).abs() <= 1e-5 * (1.0 + b.abs())), "host Q {host_q:?} against {burn_q:?}");
 }
 
 #[test]

@@ -1,17 +1,20 @@
 //! An [`Mlp`]'s weights on the host, with a forward pass that keeps its activations and the
 //! parameter gradients of a loss whose output gradient is given: backpropagation without an
-//! autodiff graph, for training loops of plain MLPs (the IQL critic; issue 26).
+//! autodiff graph, for training loops of MLPs (the IQL critic; issue 26).
 //!
-//! The numbers are burn's autodiff's on the Flex backend bit for bit: every product is the
-//! `gemm` call burn-flex makes for the same matmul (shapes, strides, threads), the bias is added
-//! after the product, and a bias gradient sums its rows first to last as burn-flex's `sum_dim`
-//! does (tested against an IQL step in eda-critic). What is saved is the graph: no tensor per
+//! For a plain MLP the numbers are burn's autodiff's on the Flex backend bit for bit: every
+//! product is the `gemm` call burn-flex makes for the same matmul (shapes, strides, threads),
+//! the bias is added after the product, and a bias gradient sums its rows first to last as
+//! burn-flex's `sum_dim` does (tested against an IQL step in eda-critic). A LayerNorm's
+//! statistics are summed in another order than burn's, so a normed MLP matches autodiff to
+//! float rounding, not bit for bit (tested below). What is saved is the graph: no tensor per
 //! op, no allocation per op, and no copy of each product's output.
 
 use burn::module::ParamId;
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 
+use crate::layer_norm::LayerNorm;
 use crate::{Dense, Mlp};
 
 /// burn-flex's threshold (multiply-adds) above which a product runs on the current rayon pool.
@@ -26,15 +29,34 @@ pub(crate) struct HostLayer {
     pub(crate) ids: (ParamId, ParamId),
 }
 
-/// The weights of a ReLU [`Mlp`] (`Dense -> ReLU -> ... -> Dense`), copied to the host.
-pub struct HostMlp {
-    layers: Vec<HostLayer>,
+/// A LayerNorm after a hidden layer: `y = gamma (z - mean) / sqrt(var + eps) + beta` per row.
+struct HostNorm {
+    gamma: Vec<f32>,
+    beta: Vec<f32>,
+    epsilon: f32,
+    ids: (ParamId, ParamId),
 }
 
-/// What [`HostMlp::forward`] keeps for [`HostMlp::gradients`]: each layer's input, row-major.
+/// What a [`HostNorm`]'s backward pass needs: `xhat` `[rows, width]` and `1 / std` per row.
+struct NormActivations {
+    normalised: Vec<f32>,
+    inv_std: Vec<f32>,
+}
+
+/// The weights of a ReLU [`Mlp`] (`Dense -> [LayerNorm] -> ReLU -> ... -> Dense`), copied to
+/// the host.
+pub struct HostMlp {
+    layers: Vec<HostLayer>,
+    /// One per hidden layer, or none.
+    norms: Vec<HostNorm>,
+}
+
+/// What [`HostMlp::forward`] keeps for [`HostMlp::gradients`]: each layer's input, row-major,
+/// and each LayerNorm's statistics.
 pub struct MlpActivations {
     rows: usize,
     inputs: Vec<Vec<f32>>,
+    norms: Vec<NormActivations>,
     output: Vec<f32>,
 }
 
@@ -94,12 +116,76 @@ impl HostLayer {
     }
 }
 
+/// `sum_i f(a_i, b_i)` in eight interleaved partial sums, which the compiler keeps in one
+/// vector register (a single running sum is a chain of dependent adds).
+fn lane_sum(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> f32) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| f(*x, *y)).sum();
+    for (x, y) in ca.zip(cb) {
+        for ((lane, x), y) in lanes.iter_mut().zip(x).zip(y) {
+            *lane += f(*x, *y);
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
+}
+
+impl HostNorm {
+    fn of(norm: &LayerNorm) -> Self {
+        Self { gamma: host_values(norm.gamma.val()), beta: host_values(norm.beta.val()), epsilon: norm.epsilon as f32, ids: (norm.gamma.id, norm.beta.id) }
+    }
+
+    /// Normalises each row of `z` in place and keeps what [`backward`](Self::backward) needs.
+    fn forward(&self, z: &mut [f32]) -> NormActivations {
+        let width = self.gamma.len();
+        let mut normalised = vec![0.0f32; z.len()];
+        let mut inv_std = Vec::with_capacity(z.len() / width);
+        for (row, xhat) in z.chunks_exact_mut(width).zip(normalised.chunks_exact_mut(width)) {
+            let mean = lane_sum(row, row, |x, _| x) / width as f32;
+            let var = lane_sum(row, row, |x, _| (x - mean) * (x - mean)) / width as f32;
+            let inv = 1.0 / (var + self.epsilon).sqrt();
+            for (((y, h), g), b) in row.iter_mut().zip(xhat.iter_mut()).zip(&self.gamma).zip(&self.beta) {
+                *h = (*y - mean) * inv;
+                *y = *h * g + b;
+            }
+            inv_std.push(inv);
+        }
+        NormActivations { normalised, inv_std }
+    }
+
+    /// The gradient at the norm's input from `g` at its output:
+    /// `inv_std (gh - mean(gh) - xhat mean(gh xhat))` with `gh = g gamma`; with `grads`, also
+    /// those of `gamma` (`sum_rows g xhat`) and `beta` (`sum_rows g`).
+    fn backward(&self, cache: &NormActivations, mut g: Vec<f32>, grads: Option<&mut GradientsParams>) -> Vec<f32> {
+        let width = self.gamma.len();
+        if let Some(grads) = grads {
+            let (mut grad_gamma, mut grad_beta) = (vec![0.0f32; width], vec![0.0f32; width]);
+            for (row, xhat) in g.chunks_exact(width).zip(cache.normalised.chunks_exact(width)) {
+                for j in 0..width {
+                    grad_gamma[j] += row[j] * xhat[j];
+                    grad_beta[j] += row[j];
+                }
+            }
+            let device = &Device::flex();
+            grads.register(self.ids.0, Tensor::<1>::from_data(TensorData::new(grad_gamma, [width]), device));
+            grads.register(self.ids.1, Tensor::<1>::from_data(TensorData::new(grad_beta, [width]), device));
+        }
+        for ((row, xhat), inv) in g.chunks_exact_mut(width).zip(cache.normalised.chunks_exact(width)).zip(&cache.inv_std) {
+            row.iter_mut().zip(&self.gamma).for_each(|(v, gamma)| *v *= gamma);
+            let mean_gh = lane_sum(row, row, |v, _| v) / width as f32;
+            let mean_ghx = lane_sum(row, xhat, |v, x| v * x) / width as f32;
+            for (v, x) in row.iter_mut().zip(xhat) {
+                *v = inv * (*v - mean_gh - x * mean_ghx);
+            }
+        }
+        g
+    }
+}
+
 impl HostMlp {
-    /// A copy of `mlp`'s current weights. The host pass has no LayerNorm, so a normed MLP
-    /// (`Mlp::with_layer_norm`) must take burn's path instead.
+    /// A copy of `mlp`'s current weights.
     pub fn of(mlp: &Mlp) -> Self {
-        assert!(!mlp.has_layer_norm(), "HostMlp has no LayerNorm: use burn's forward pass for a normed Mlp");
-        Self { layers: mlp.layers().iter().map(HostLayer::of).collect() }
+        Self { layers: mlp.layers().iter().map(HostLayer::of).collect(), norms: mlp.norms().iter().map(HostNorm::of).collect() }
     }
 
     /// The forward pass on `rows` inputs (`x` row-major `[rows, d_in]`), keeping what the
@@ -107,6 +193,7 @@ impl HostMlp {
     pub fn forward(&self, x: Vec<f32>, rows: usize) -> MlpActivations {
         let last = self.layers.len() - 1;
         let mut inputs = Vec::with_capacity(self.layers.len());
+        let mut norms = Vec::with_capacity(self.norms.len());
         let mut h = x;
         for (i, layer) in self.layers.iter().enumerate() {
             assert_eq!(h.len(), rows * layer.d_in, "HostMlp::forward: input width");
@@ -117,11 +204,14 @@ impl HostMlp {
                 }
             }
             if i < last {
+                if let Some(norm) = self.norms.get(i) {
+                    norms.push(norm.forward(&mut y));
+                }
                 y.iter_mut().for_each(|y| *y = y.max(0.0));
             }
             inputs.push(std::mem::replace(&mut h, y));
         }
-        MlpActivations { rows, inputs, output: h }
+        MlpActivations { rows, inputs, norms, output: h }
     }
 
     /// The gradients of a loss with respect to every weight and bias, given its gradient at the
@@ -149,19 +239,24 @@ impl HostMlp {
             grads.register(layer.ids.0, Tensor::<2>::from_data(TensorData::new(grad_weight, [d_in, d_out]), device));
             grads.register(layer.ids.1, Tensor::<1>::from_data(TensorData::new(grad_bias, [d_out]), device));
             if i > 0 {
-                // dx = g W^T, then through the ReLU that produced x (zero where x is not positive).
+                // dx = g W^T, then through the ReLU that produced x (zero where x is not positive)
+                // and the LayerNorm before it.
                 let mut grad_x = product(rows, d_in, d_out, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
                 for (gx, &x) in grad_x.iter_mut().zip(x) {
                     // A select, not a branch, so that it vectorises.
                     *gx = if x <= 0.0 { 0.0 } else { *gx };
                 }
-                g = grad_x;
+                g = match self.norms.get(i - 1) {
+                    Some(norm) => norm.backward(&activations.norms[i - 1], grad_x, Some(grads)),
+                    None => grad_x,
+                };
             }
         }
     }
 
     /// The gradient of a loss at the network's input given its gradient at the output, for a
-    /// frozen network (no parameter gradients): `g W^T` down the layers, through each ReLU.
+    /// frozen network (no parameter gradients): `g W^T` down the layers, through each ReLU and
+    /// LayerNorm.
     pub fn input_gradient(&self, activations: &MlpActivations, grad_output: Vec<f32>) -> Vec<f32> {
         let rows = activations.rows;
         let mut g = grad_output;
@@ -172,9 +267,72 @@ impl HostMlp {
                 for (gx, &x) in grad_x.iter_mut().zip(&activations.inputs[i]) {
                     *gx = if x <= 0.0 { 0.0 } else { *gx };
                 }
+                if let Some(norm) = self.norms.get(i - 1) {
+                    grad_x = norm.backward(&activations.norms[i - 1], grad_x, None);
+                }
             }
             g = grad_x;
         }
         g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{standard_normal, worst_relative_error};
+    use burn::module::{Module, ModuleMapper, Param};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Adds `0.3 n` to every parameter, so that the LayerNorms' gamma and beta are not 1 and 0.
+    struct Jitter(ChaCha8Rng);
+
+    impl ModuleMapper for Jitter {
+        fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+            let rng = &mut self.0;
+            param.map(|value| {
+                let (shape, device) = (value.shape(), value.device());
+                let moved: Vec<f32> = value.into_data().iter::<f32>().map(|v| v + 0.3 * (rng.random::<f32>() * 2.0 - 1.0)).collect();
+                Tensor::from_data(TensorData::new(moved, shape), &device).require_grad()
+            })
+        }
+    }
+
+    fn host(tensor: Tensor<2>) -> Vec<f32> {
+        host_values(tensor)
+    }
+
+    /// The host pass of a normed and a plain MLP against burn's autodiff on `sum(r * f(x))`:
+    /// the output, every parameter's gradient (LayerNorm's gamma and beta included) and the
+    /// input's gradient, to float rounding.
+    #[test]
+    fn host_gradients_match_autodiff_with_and_without_layer_norm() {
+        let device = Device::flex().autodiff();
+        let sizes = [7, 32, 24, 3];
+        for normed in [true, false] {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let mlp = if normed { Mlp::with_layer_norm(&sizes, &mut rng, &device) } else { Mlp::new(&sizes, &mut rng, &device) };
+            let mlp = mlp.map(&mut Jitter(ChaCha8Rng::seed_from_u64(6)));
+            let rows = 19;
+            let x = standard_normal(rows, sizes[0], &mut rng, &device).require_grad();
+            let r = standard_normal(rows, sizes[3], &mut rng, &device);
+            let output = mlp.forward(x.clone());
+            let graph = (output.clone() * r.clone()).sum().backward();
+            let input_grad = host(x.grad(&graph).unwrap());
+            let autodiff = GradientsParams::from_grads(graph, &mlp);
+
+            let net = HostMlp::of(&mlp);
+            assert_eq!(net.norms.len(), if normed { 2 } else { 0 });
+            let forward = net.forward(host(x.clone()), rows);
+            let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 2e-5 * (1.0 + b.abs()));
+            assert!(close(forward.output(), &host(output)), "outputs (normed: {normed})");
+            let mut written = GradientsParams::new();
+            net.gradients(&forward, host(r.clone()), &mut written);
+            let worst = worst_relative_error(&mlp, &autodiff, &written);
+            assert!(worst < 2e-5, "largest relative gradient error {worst:.2e} (normed: {normed})");
+            let written_input = net.input_gradient(&forward, host(r));
+            assert!(close(&written_input, &input_grad), "input gradient (normed: {normed}): {written_input:?} against {input_grad:?}");
+        }
     }
 }

@@ -39,6 +39,11 @@ impl Mlp {
         &self.layers
     }
 
+    /// The LayerNorms, one per hidden layer, or none.
+    pub(crate) fn norms(&self) -> &[LayerNorm] {
+        &self.norms
+    }
+
     /// Whether the hidden layers are normalised.
     pub fn has_layer_norm(&self) -> bool {
         !self.norms.is_empty()
