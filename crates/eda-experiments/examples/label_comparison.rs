@@ -1,0 +1,112 @@
+//! How several IQL critics label the same alignment set (issue 25; docs/robust-alignment.md,
+//! "What the LayerNorm critic changes in the labels"). Each critic's Q on the set's candidates,
+//! less its own shared lean (`critic_lean`), is turned into the recipe's labels
+//! `softmax_k(tilt Q / std)`, `std` the mean within-state spread (the matched tilt of
+//! `AlignConfig::matched_to`), and for each critic the example prints:
+//!
+//! - the label mass on candidates at the action box's edge (a coordinate with |a| >= 0.999),
+//!   beside the share of such candidates (the mass of uniform labels);
+//! - the mean within-state Spearman of Q with the candidates' closeness to the dataset's own
+//!   action at the state (`-||a_k - a_data||`; each state is found in the dataset by its bits);
+//!
+//! and for each pair of critics the mean within-state Spearman of their Qs.
+//!
+//! `label_comparison <tilt> <alignment_set.parquet> <dataset.parquet> <critic.ckpt>...`; a
+//! locomotion run's log names each artifact's path.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use eda_align::AlignmentSet;
+use eda_critic::{Critic, Iql};
+use eda_data::Transitions;
+use eda_experiments::critic_lean::shared_lean;
+use eda_experiments::critic_ranking::spearman;
+
+/// A coordinate this close to +-1 counts as on the box's edge (the sampler clips there).
+const EDGE: f32 = 0.999;
+
+/// `critic`'s Q on every candidate of `set`, less its shared lean.
+fn lean_free_q(critic: &Iql, set: &AlignmentSet, device: &Device) -> Result<Vec<f32>, String> {
+    let (k, n) = (set.k, set.len());
+    let mut q = Vec::with_capacity(n * k);
+    for start in (0..n * k).step_by(8192) {
+        let rows = 8192.min(n * k - start);
+        let states: Vec<f32> = (start..start + rows).flat_map(|row| set.states[row / k * set.state_dim..(row / k + 1) * set.state_dim].to_vec()).collect();
+        let s = Tensor::from_data(TensorData::new(states, [rows, set.state_dim]), device);
+        let a = Tensor::from_data(TensorData::new(set.actions[start * set.action_dim..(start + rows) * set.action_dim].to_vec(), [rows, set.action_dim]), device);
+        q.extend(critic.q(s, a).into_data().iter::<f32>());
+    }
+    let lean = shared_lean(&AlignmentSet { values: q.clone(), ..set.clone() })?;
+    Ok(lean.remove(&q, &set.actions))
+}
+
+/// The recipe's labels for each state's K values: `softmax(tilt q / std)`.
+fn labels(q: &[f32], k: usize, tilt: f64) -> Vec<f64> {
+    let groups: Vec<Vec<f64>> = q.chunks_exact(k).map(|g| g.iter().map(|&v| f64::from(v)).collect()).collect();
+    let std = groups.iter().map(|g| {
+        let mean = g.iter().sum::<f64>() / k as f64;
+        (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / k as f64).sqrt()
+    }).sum::<f64>() / groups.len() as f64;
+    groups.iter().flat_map(|g| {
+        let top = g.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let weights: Vec<f64> = g.iter().map(|v| (tilt * (v - top) / std).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        weights.into_iter().map(move |w| w / total)
+    }).collect()
+}
+
+/// The mean over states of `spearman(x, y)` within each state's K candidates.
+fn within_state_spearman(x: &[f64], y: &[f64], k: usize) -> f64 {
+    let states = x.len() / k;
+    (0..states).map(|i| spearman(&x[i * k..(i + 1) * k], &y[i * k..(i + 1) * k])).sum::<f64>() / states as f64
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [tilt, set_path, data_path, critics @ ..] = args.as_slice() else {
+        eprintln!("usage: label_comparison <tilt> <alignment_set.parquet> <dataset.parquet> <critic.ckpt>...");
+        std::process::exit(2)
+    };
+    let fail = |what: &str, e: String| -> ! {
+        eprintln!("error: {what}: {e}");
+        std::process::exit(1)
+    };
+    let tilt: f64 = tilt.parse().unwrap_or_else(|e: std::num::ParseFloatError| fail("tilt", e.to_string()));
+    let device = Device::default();
+    let set = AlignmentSet::read_parquet(Path::new(set_path)).unwrap_or_else(|e| fail(set_path, e.to_string()));
+    let data = Transitions::read_parquet(Path::new(data_path)).unwrap_or_else(|e| fail(data_path, e.to_string()));
+    let (k, a, s) = (set.k, set.action_dim, set.state_dim);
+    if (data.meta().observation_dim, data.meta().action_dim) != (s, a) {
+        fail(data_path, format!("|S|, |A| = {}, {}; the alignment set has {s}, {a}", data.meta().observation_dim, data.meta().action_dim));
+    }
+
+    // Each state's dataset action, found by the state's bits.
+    let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<u32>>();
+    let index: HashMap<Vec<u32>, usize> = data.observations().chunks_exact(s).enumerate().map(|(i, x)| (bits(x), i)).collect();
+    let found: Vec<Option<usize>> = set.states.chunks_exact(s).map(|x| index.get(&bits(x)).copied()).collect();
+    let closeness: Vec<f64> = (0..set.len() * k).map(|row| match found[row / k] {
+        Some(t) => -set.actions[row * a..(row + 1) * a].iter().zip(&data.actions()[t * a..(t + 1) * a]).map(|(x, y)| f64::from(x - y).powi(2)).sum::<f64>().sqrt(),
+        None => 0.0,
+    }).collect();
+    let with_data: Vec<usize> = (0..set.len()).filter(|&i| found[i].is_some()).collect();
+    let pick = |v: &[f64]| with_data.iter().flat_map(|&i| v[i * k..(i + 1) * k].to_vec()).collect::<Vec<f64>>();
+    let edge: Vec<f64> = set.actions.chunks_exact(a).map(|x| f64::from(u8::from(x.iter().any(|v| v.abs() >= EDGE)))).collect();
+    println!("{} states x {k} candidates, {} found in the dataset; {:.3} of the candidates at the box's edge", set.len(), with_data.len(), edge.iter().sum::<f64>() / edge.len() as f64);
+
+    let qs: Vec<Vec<f64>> = critics.iter().map(|path| {
+        let critic: Iql = eda_models::checkpoint::load(Path::new(path), &device).unwrap_or_else(|e| fail(path, e.to_string()));
+        lean_free_q(&critic, &set, &device).unwrap_or_else(|e| fail(path, e)).into_iter().map(f64::from).collect()
+    }).collect();
+    for (i, q) in qs.iter().enumerate() {
+        let w = labels(&q.iter().map(|&v| v as f32).collect::<Vec<_>>(), k, tilt);
+        let edge_mass = w.iter().zip(&edge).map(|(w, e)| w * e).sum::<f64>() / set.len() as f64;
+        println!("critic {i} ({}): label mass at the edge {edge_mass:.3} | spearman(Q, closeness to the data's action) {:.3}", critics[i], within_state_spearman(&pick(q), &pick(&closeness), k));
+    }
+    for i in 0..qs.len() {
+        for j in i + 1..qs.len() {
+            println!("critics {i} and {j}: within-state spearman {:.3}", within_state_spearman(&qs[i], &qs[j], k));
+        }
+    }
+}
