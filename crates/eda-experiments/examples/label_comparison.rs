@@ -17,7 +17,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use eda_align::AlignmentSet;
 use eda_critic::{Critic, Iql};
 use eda_data::Transitions;
@@ -29,29 +29,20 @@ const EDGE: f32 = 0.999;
 
 /// `critic`'s Q on every candidate of `set`, less its shared lean.
 fn lean_free_q(critic: &Iql, set: &AlignmentSet, device: &Device) -> Result<Vec<f32>, String> {
-    let (k, n) = (set.k, set.len());
-    let mut q = Vec::with_capacity(n * k);
-    for start in (0..n * k).step_by(8192) {
-        let rows = 8192.min(n * k - start);
-        let states: Vec<f32> = (start..start + rows).flat_map(|row| set.states[row / k * set.state_dim..(row / k + 1) * set.state_dim].to_vec()).collect();
-        let s = Tensor::from_data(TensorData::new(states, [rows, set.state_dim]), device);
-        let a = Tensor::from_data(TensorData::new(set.actions[start * set.action_dim..(start + rows) * set.action_dim].to_vec(), [rows, set.action_dim]), device);
-        q.extend(critic.q(s, a).into_data().iter::<f32>());
-    }
+    let states: Vec<f32> = set.states.chunks_exact(set.state_dim).flat_map(|s| s.iter().copied().cycle().take(set.k * set.state_dim)).collect();
+    let q = critic.q_values(&states, &set.actions, 8192, device).map_err(|e| e.to_string())?;
     let lean = shared_lean(&AlignmentSet { values: q.clone(), ..set.clone() })?;
     Ok(lean.remove(&q, &set.actions))
 }
 
-/// The recipe's labels for each state's K values: `softmax(tilt q / std)`.
-fn labels(q: &[f32], k: usize, tilt: f64) -> Vec<f64> {
-    let groups: Vec<Vec<f64>> = q.chunks_exact(k).map(|g| g.iter().map(|&v| f64::from(v)).collect()).collect();
-    let std = groups.iter().map(|g| {
-        let mean = g.iter().sum::<f64>() / k as f64;
-        (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / k as f64).sqrt()
-    }).sum::<f64>() / groups.len() as f64;
-    groups.iter().flat_map(|g| {
-        let top = g.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let weights: Vec<f64> = g.iter().map(|v| (tilt * (v - top) / std).exp()).collect();
+/// The recipe's labels on `set` with `q` as its values: `softmax_k(tilt q / std)`, `std` the
+/// spread that the matched tilt reads ([`eda_align::LabelStatistics::within_state_std`]).
+fn labels(set: &AlignmentSet, q: &[f32], tilt: f64) -> Vec<f64> {
+    let set = AlignmentSet { values: q.to_vec(), ..set.clone() };
+    let std = set.label_statistics(1.0).within_state_std;
+    set.values.chunks_exact(set.k).flat_map(|g| {
+        let top = g.iter().map(|&v| f64::from(v)).fold(f64::NEG_INFINITY, f64::max);
+        let weights: Vec<f64> = g.iter().map(|&v| (tilt * (f64::from(v) - top) / std).exp()).collect();
         let total: f64 = weights.iter().sum();
         weights.into_iter().map(move |w| w / total)
     }).collect()
@@ -95,12 +86,13 @@ fn main() {
     let edge: Vec<f64> = set.actions.chunks_exact(a).map(|x| f64::from(u8::from(x.iter().any(|v| v.abs() >= EDGE)))).collect();
     println!("{} states x {k} candidates, {} found in the dataset; {:.3} of the candidates at the box's edge", set.len(), with_data.len(), edge.iter().sum::<f64>() / edge.len() as f64);
 
-    let qs: Vec<Vec<f64>> = critics.iter().map(|path| {
+    let lean_free: Vec<Vec<f32>> = critics.iter().map(|path| {
         let critic: Iql = eda_models::checkpoint::load(Path::new(path), &device).unwrap_or_else(|e| fail(path, e.to_string()));
-        lean_free_q(&critic, &set, &device).unwrap_or_else(|e| fail(path, e)).into_iter().map(f64::from).collect()
+        lean_free_q(&critic, &set, &device).unwrap_or_else(|e| fail(path, e))
     }).collect();
+    let qs: Vec<Vec<f64>> = lean_free.iter().map(|q| q.iter().map(|&v| f64::from(v)).collect()).collect();
     for (i, q) in qs.iter().enumerate() {
-        let w = labels(&q.iter().map(|&v| v as f32).collect::<Vec<_>>(), k, tilt);
+        let w = labels(&set, &lean_free[i], tilt);
         let edge_mass = w.iter().zip(&edge).map(|(w, e)| w * e).sum::<f64>() / set.len() as f64;
         println!("critic {i} ({}): label mass at the edge {edge_mass:.3} | spearman(Q, closeness to the data's action) {:.3}", critics[i], within_state_spearman(&pick(q), &pick(&closeness), k));
     }

@@ -299,10 +299,6 @@ mod tests {
         }
     }
 
-    fn host(tensor: Tensor<2>) -> Vec<f32> {
-        host_values(tensor)
-    }
-
     /// The host pass of a normed and a plain MLP against burn's autodiff on `sum(r * f(x))`:
     /// the output, every parameter's gradient (LayerNorm's gamma and beta included) and the
     /// input's gradient, to float rounding.
@@ -319,19 +315,19 @@ mod tests {
             let r = standard_normal(rows, sizes[3], &mut rng, &device);
             let output = mlp.forward(x.clone());
             let graph = (output.clone() * r.clone()).sum().backward();
-            let input_grad = host(x.grad(&graph).unwrap());
+            let input_grad = host_values(x.grad(&graph).unwrap());
             let autodiff = GradientsParams::from_grads(graph, &mlp);
 
             let net = HostMlp::of(&mlp);
             assert_eq!(net.norms.len(), if normed { 2 } else { 0 });
-            let forward = net.forward(host(x.clone()), rows);
+            let forward = net.forward(host_values(x.clone()), rows);
             let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 2e-5 * (1.0 + b.abs()));
-            assert!(close(forward.output(), &host(output)), "outputs (normed: {normed})");
+            assert!(close(forward.output(), &host_values(output)), "outputs (normed: {normed})");
             let mut written = GradientsParams::new();
-            net.gradients(&forward, host(r.clone()), &mut written);
+            net.gradients(&forward, host_values(r.clone()), &mut written);
             let worst = worst_relative_error(&mlp, &autodiff, &written);
             assert!(worst < 2e-5, "largest relative gradient error {worst:.2e} (normed: {normed})");
-            let written_input = net.input_gradient(&forward, host(r));
+            let written_input = net.input_gradient(&forward, host_values(r));
             assert!(close(&written_input, &input_grad), "input gradient (normed: {normed}): {written_input:?} against {input_grad:?}");
         }
     }

@@ -44,11 +44,6 @@ impl Mlp {
         &self.norms
     }
 
-    /// Whether the hidden layers are normalised.
-    pub fn has_layer_norm(&self) -> bool {
-        !self.norms.is_empty()
-    }
-
     /// The forward pass.
     pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len().saturating_sub(1);
@@ -91,7 +86,7 @@ mod tests {
         let sizes = [3, 16, 16, 1];
         let normed = Mlp::with_layer_norm(&sizes, &mut ChaCha8Rng::seed_from_u64(3), &device);
         let plain = Mlp::new(&sizes, &mut ChaCha8Rng::seed_from_u64(3), &device);
-        assert!(normed.has_layer_norm() && !plain.has_layer_norm());
+        assert!(!normed.norms().is_empty() && plain.norms().is_empty());
         let eye = |n: usize| Tensor::<2>::from_data(TensorData::new((0..n * n).map(|i| if i % (n + 1) == 0 { 1.0f32 } else { 0.0 }).collect::<Vec<_>>(), [n, n]), &device);
         let weights = |m: &Mlp| [m.layers[0].forward(eye(3)), m.layers[1].forward(eye(16))].map(|t| t.into_data().to_vec::<f32>().unwrap());
         assert_eq!(weights(&normed), weights(&plain), "the same draws give the same layers");
