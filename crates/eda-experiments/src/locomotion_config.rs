@@ -330,6 +330,12 @@ pub struct LocomotionConfig {
     /// without the episodes it is then reported on (default: off).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub validation_episodes: bool,
+    /// Diagnostic: the evaluation's sampler-noise stream. 0 (the default, the reported
+    /// evaluation) draws each method's samples from its own seed; n > 0 from another
+    /// independent stream per n, on the same episodes and models, so a sweep over it measures
+    /// how far a score moves with the sampler's draw alone.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub eval_noise: u64,
     /// N of best-of-N by Q at evaluation (best-of-n and EDA methods).
     pub best_of: usize,
     /// Diagnostic: best-of-N picks by one action coordinate instead of Q (default: off). With
@@ -387,6 +393,7 @@ impl Default for LocomotionConfig {
             sampler: DpmSolverConfig::default(),
             episodes: 10,
             validation_episodes: false,
+            eval_noise: 0,
             best_of: 4,
             best_of_lean: None,
             remove_critic_lean: false,
@@ -536,6 +543,11 @@ pub struct LocomotionExperiment {
 
 fn default_seeds() -> Vec<u64> {
     vec![0, 1, 2]
+}
+
+/// The reported evaluation's noise stream is left out of the records, as before it existed.
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// One run of a locomotion experiment.

@@ -209,9 +209,13 @@ pub(crate) fn episode_seeds(c: &LocomotionConfig) -> Vec<u64> {
     (0..c.episodes as u64).map(|i| first + 1000 * c.seed + i).collect()
 }
 
-/// The seed of a method's evaluation RNG (its samples, in episode order).
+/// The seed of a method's evaluation RNG (its samples, in episode order), in the stream
+/// `eval_noise` names.
 pub(crate) fn eval_seed(c: &LocomotionConfig, method: Method) -> u64 {
-    stage_seed(c.seed, &format!("eval-{method}"))
+    match c.eval_noise {
+        0 => stage_seed(c.seed, &format!("eval-{method}")),
+        n => stage_seed(c.seed, &format!("eval-{method}-noise-{n}")),
+    }
 }
 
 /// How best-of-N picks among a state's candidates.

@@ -95,6 +95,7 @@ impl Keys {
                 };
                 // The reported episodes keep the keys they had before validation episodes existed.
                 let key = if c.validation_episodes { stage_key("eval", &(key, "validation-episodes")) } else { key };
+                let key = if c.eval_noise != 0 { stage_key("eval", &(key, "eval-noise", c.eval_noise)) } else { key };
                 (m, key)
             })
             .collect();
@@ -131,7 +132,7 @@ pub(crate) fn stage_seed(seed: u64, stage: &str) -> u64 {
 mod tests {
     use super::*;
     use crate::locomotion_config::DatasetName;
-    use crate::locomotion_evaluation::episode_seeds;
+    use crate::locomotion_evaluation::{episode_seeds, eval_seed};
 
     /// Validation episodes are other episodes of the same trained models: every evaluation
     /// key changes and no model's, and no validation reset seed is a reported one of any seed.
@@ -151,5 +152,28 @@ mod tests {
         let (reported, validation) = (seeds(false), seeds(true));
         assert_eq!(validation.len(), 40);
         assert!(validation.iter().all(|s| !reported.contains(s)), "{validation:?} against {reported:?}");
+    }
+
+    /// Another noise stream evaluates the same models on the same episodes with other draws:
+    /// every evaluation key and every method's sampler seed changes, each stream's differently,
+    /// and nothing else does.
+    #[test]
+    fn a_noise_stream_changes_only_the_evaluations_draws() {
+        let c = LocomotionConfig { dataset: DatasetName { task: eda_envs::LocomotionTask::Hopper, recipe: eda_envs::Recipe::Random }, ..LocomotionConfig::default() };
+        let streams: Vec<LocomotionConfig> = (0..3).map(|eval_noise| LocomotionConfig { eval_noise, ..c.clone() }).collect();
+        let keys: Vec<Keys> = streams.iter().map(|c| Keys::of(c).unwrap()).collect();
+        for (i, k) in keys.iter().enumerate() {
+            assert_eq!((&k.behavior, &k.critic, &k.set, &k.models), (&keys[0].behavior, &keys[0].critic, &keys[0].set, &keys[0].models));
+            assert_eq!(episode_seeds(&streams[i]), episode_seeds(&c));
+            for other in &keys[i + 1..] {
+                assert!(k.evals.iter().all(|(m, key)| other.evals[m] != *key));
+            }
+        }
+        for &m in &c.methods {
+            let seeds: std::collections::BTreeSet<u64> = streams.iter().map(|c| eval_seed(c, m)).collect();
+            assert_eq!(seeds.len(), 3, "{m}");
+        }
+        // The reported stream's keys and seeds are the ones every committed record was made with.
+        assert_eq!(eval_seed(&streams[0], Method::EdaValue), stage_seed(0, "eval-eda-value"));
     }
 }
