@@ -15,3 +15,4 @@ locomotion:
   perturbation: alignment-sizes
 sweep:
   align.anchor: [0.0, 1.0]
+  eval_noise: [0, 1, 2, 3, 4]

@@ -11,3 +11,5 @@ locomotion:
   methods: [eda-value, eda-preference, eda-dpo, eda-plackett-luce, eda-ipo]
   best_of: 1
   align: {learning_rate: 0.000000001, steps: 1}
+sweep:
+  eval_noise: [0, 1, 2, 3, 4]

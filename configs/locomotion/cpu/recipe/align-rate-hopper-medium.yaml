@@ -12,3 +12,4 @@ locomotion:
   align: {learning_rate: 0.000025}
 sweep:
   best_of: [1, 4]
+  eval_noise: [0, 1, 2, 3, 4]

@@ -13,3 +13,4 @@ locomotion:
 sweep:
   align.anchor: [0.0, 1.0]
   best_of: [1, 4]
+  eval_noise: [0, 1, 2, 3, 4]
