@@ -1,5 +1,6 @@
 //! The report's figures (plotters, PNG and SVG): the toy grid (rows: tasks; columns: data,
-//! behavior model, and target and aligned policy for each beta, like the paper's 2D figure),
+//! behavior model, then each tilt's target followed by the aligned policies of every setting
+//! with that tilt, like the paper's 2D figure; titles wider than a panel wrap),
 //! ablation curves over a swept field with mean ± std over seeds, and training curves.
 
 use std::collections::BTreeMap;
@@ -56,12 +57,36 @@ impl Density {
     }
 }
 
-fn draw_density<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, density: &Density) -> Result<(), String> {
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 15))
-        .margin(3)
-        .build_cartesian_2d(-VIEW..VIEW, -VIEW..VIEW)
-        .map_err(|e| e.to_string())?;
+/// Font size of a toy panel's title, and the height of one of its lines in pixels.
+const PANEL_FONT: u32 = 15;
+const PANEL_LINE: u32 = 17;
+
+/// `title` broken at spaces into lines for which `fits` holds, greedily. A single word that does
+/// not fit gets a line of its own rather than being cut.
+fn wrap_title(title: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in title.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if fits(&format!("{line} {word}")) => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+/// One toy panel: its title's lines centred in a header of `header_lines` lines, so every panel
+/// of the grid keeps the same square plot, and the density below.
+fn draw_density<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &[String], header_lines: usize, density: &Density) -> Result<(), String> {
+    let (header, body) = area.split_vertically(PANEL_LINE * header_lines as u32 + 3);
+    let width = header.dim_in_pixel().0 as i32;
+    let style = TextStyle::from(("sans-serif", PANEL_FONT).into_font()).pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Top));
+    for (i, line) in title.iter().enumerate() {
+        header.draw(&Text::new(line.as_str(), (width / 2, 2 + (PANEL_LINE as usize * i) as i32), style.clone())).map_err(|e| e.to_string())?;
+    }
+    let mut chart = ChartBuilder::on(&body).margin(3).build_cartesian_2d(-VIEW..VIEW, -VIEW..VIEW).map_err(|e| e.to_string())?;
     chart.plotting_area().fill(&RGBColor(250, 250, 250)).map_err(|e| e.to_string())?;
     let size = 2.0 * VIEW / PIXELS as f64;
     let cells = density.cells.iter().enumerate().filter(|(_, v)| **v > 0.0).map(|(i, v)| {
@@ -95,10 +120,14 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
             let behavior = read_points(&record.behavior_samples, c.eval_samples)?;
             entry.1.push(("behavior model".into(), Density::new(&behavior, None)));
         }
-        let reference = c.task.sample(c.reference_size, &mut ChaCha8Rng::seed_from_u64(c.seed + 1));
-        let weights = Reweighting { alpha: c.align.alpha, beta: c.align.beta }.weights(&reference.energies);
         let tilt = tilt_label(c.align.alpha, c.align.beta);
-        entry.1.push((format!("target {tilt}"), Density::new(&reference.points, Some(&weights))));
+        // Columns that share a tilt share its target: draw it once, before the first of them.
+        let target = format!("target {tilt}");
+        if !entry.1.iter().any(|(name, _)| *name == target) {
+            let reference = c.task.sample(c.reference_size, &mut ChaCha8Rng::seed_from_u64(c.seed + 1));
+            let weights = Reweighting { alpha: c.align.alpha, beta: c.align.beta }.weights(&reference.energies);
+            entry.1.push((target, Density::new(&reference.points, Some(&weights))));
+        }
         // Columns that share a tilt differ in the other swept fields: name them.
         let others: String = record.swept.iter().filter(|(k, _)| !matches!(k.as_str(), "align.beta" | "align.alpha")).map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
         let aligned = read_points(&record.aligned_samples, c.eval_samples)?;
@@ -107,19 +136,31 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
     Ok(rows.into_values().collect())
 }
 
-fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[(ToyTask, Vec<(String, Density)>)]) -> Result<(), String> {
+/// Width of a toy panel in pixels; its plot is square.
+const PANEL_WIDTH: u32 = 190;
+
+/// Each panel's title as lines that fit the panel, so that titles wider than a panel wrap rather
+/// than run into their neighbours'.
+fn panel_titles(panels: &[(ToyTask, Vec<(String, Density)>)]) -> Vec<Vec<Vec<String>>> {
+    let font = ("sans-serif", PANEL_FONT).into_font();
+    let fits = |text: &str| font.box_size(text).map_or(true, |(w, _)| w + 6 <= PANEL_WIDTH);
+    panels.iter().map(|(_, p)| p.iter().map(|(name, _)| wrap_title(name, fits)).collect()).collect()
+}
+
+fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[(ToyTask, Vec<(String, Density)>)], titles: &[Vec<Vec<String>>]) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
     let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1);
     let (labels, body) = root.split_horizontally(110);
     let label_cells = labels.split_evenly((panels.len(), 1));
     let cells = body.split_evenly((panels.len(), columns));
+    let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1);
     for (row, (task, row_panels)) in panels.iter().enumerate() {
         label_cells[row]
             .draw(&Text::new(task.name(), (8, label_cells[row].dim_in_pixel().1 as i32 / 2), ("sans-serif", 17)))
             .map_err(|e| e.to_string())?;
-        for (column, (name, density)) in row_panels.iter().enumerate() {
-            draw_density(&cells[row * columns + column], name, density)?;
+        for (column, (_, density)) in row_panels.iter().enumerate() {
+            draw_density(&cells[row * columns + column], &titles[row][column], header_lines, density)?;
         }
     }
     root.present().map_err(|e| e.to_string())
@@ -129,12 +170,14 @@ fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, 
 pub fn write_toy_grid(records: &[RunRecord], title: &str, folder: &Path) -> Result<(), ExperimentError> {
     ensure_font()?;
     let panels = toy_grid_panels(records)?;
+    let titles = panel_titles(&panels);
+    let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1) as u32;
     let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1) as u32;
-    let size = (110 + 190 * columns, 40 + 200 * panels.len() as u32);
+    let size = (110 + PANEL_WIDTH * columns, 40 + (200 + PANEL_LINE * (header_lines - 1)) * panels.len() as u32);
     let png = Staged::new(folder.join("toy_grid.png"));
-    png.done(draw_toy_grid(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, &panels))?;
+    png.done(draw_toy_grid(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, &panels, &titles))?;
     let svg = Staged::new(folder.join("toy_grid.svg"));
-    svg.done(draw_toy_grid(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, &panels))
+    svg.done(draw_toy_grid(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, &panels, &titles))
 }
 
 /// A figure drawn to a temporary file in the same folder and renamed into place, so a figure
@@ -322,4 +365,42 @@ pub fn write_training_curves(records: &[RunRecord], folder: &Path) -> Result<(),
     png.done(draw_curves(BitMapBackend::new(&png.temporary, (1200, 450)).into_drawing_area(), records))?;
     let svg = Staged::new(folder.join("training_curves.svg"));
     svg.done(draw_curves(SVGBackend::new(&svg.temporary, (1200, 450)).into_drawing_area(), records))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrapped_titles_fit_and_keep_every_word_in_order() {
+        let title = "aligned α=3.333 β=1 anchor=0.001 steps=4000 a-very-long-single-word x";
+        for room in [1, 8, 12, 20, 40, 200] {
+            let fits = |line: &str| line.chars().count() <= room;
+            let lines = wrap_title(title, fits);
+            assert_eq!(lines.join(" "), title, "room {room}");
+            for line in &lines {
+                assert!(fits(line) || !line.contains(' '), "room {room}: {line:?} is too wide");
+            }
+            // Greedy: no line could have taken the next line's first word.
+            for pair in lines.windows(2) {
+                let first = pair[1].split(' ').next().unwrap();
+                assert!(!fits(&format!("{} {first}", pair[0])), "room {room}: {pair:?}");
+            }
+        }
+        assert_eq!(wrap_title(title, |_| true), vec![title.to_string()]);
+    }
+
+    #[test]
+    fn the_reference_panel_titles_fit_their_panel() {
+        ensure_font().unwrap();
+        let font = ("sans-serif", PANEL_FONT).into_font();
+        let wide = "aligned α=3.333 β=1 anchor=0.001 steps=4000";
+        assert!(font.box_size(wide).unwrap().0 > PANEL_WIDTH, "the test needs a title wider than a panel");
+        let density = Density { cells: Vec::new() };
+        let titles = panel_titles(&[(ToyTask::Moons, vec![(wide.to_string(), density)])]);
+        assert!(titles[0][0].len() > 1);
+        for line in &titles[0][0] {
+            assert!(font.box_size(line).unwrap().0 + 6 <= PANEL_WIDTH, "{line:?}");
+        }
+    }
 }
