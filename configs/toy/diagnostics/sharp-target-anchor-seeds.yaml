@@ -9,6 +9,8 @@
 include: ../recipe.yaml
 seeds: [0, 1, 2]
 name: toy-diagnostic-sharp-target-anchor-seeds
+toy:
+  align: {steps: 1000}  # recipe.yaml's steps before the anchor
 sweep:
   align.beta: [1.0]
   align.alpha: [1.0, 3.3333333333333335]

@@ -13,6 +13,8 @@
 include: ../recipe.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-anchor
+toy:
+  align: {steps: 1000}  # recipe.yaml's steps before the anchor
 sweep:
   align.beta: [1.0]
   align.alpha: [3.3333333333333335]

@@ -6,6 +6,8 @@
 include: ../recipe.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-long
+toy:
+  align: {anchor: 0.0}  # recipe.yaml before the anchor
 sweep:
   align.beta: [1.0]
   align.alpha: [3.3333333333333335]

@@ -11,4 +11,4 @@ seeds: [0]
 name: toy-diagnostic-target-pretrained
 toy:
   pretrain_on_target: true
-  align: {steps: 1}
+  align: {steps: 1, anchor: 0.0}
