@@ -10,6 +10,7 @@ use std::sync::OnceLock;
 use eda_data::{Reweighting, ToyTask};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -82,7 +83,7 @@ fn wrap_title(title: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
 fn draw_density<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &[String], header_lines: usize, density: &Density) -> Result<(), String> {
     let (header, body) = area.split_vertically(PANEL_LINE * header_lines as u32 + 3);
     let width = header.dim_in_pixel().0 as i32;
-    let style = TextStyle::from(("sans-serif", PANEL_FONT).into_font()).pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Top));
+    let style = TextStyle::from(("sans-serif", PANEL_FONT).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
     for (i, line) in title.iter().enumerate() {
         header.draw(&Text::new(line.as_str(), (width / 2, 2 + (PANEL_LINE as usize * i) as i32), style.clone())).map_err(|e| e.to_string())?;
     }
@@ -138,23 +139,24 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
 
 /// Width of a toy panel in pixels; its plot is square.
 const PANEL_WIDTH: u32 = 190;
+/// The widest title line a panel holds: its width less the plot's margins.
+const TITLE_ROOM: u32 = PANEL_WIDTH - 6;
 
 /// Each panel's title as lines that fit the panel, so that titles wider than a panel wrap rather
 /// than run into their neighbours'.
 fn panel_titles(panels: &[(ToyTask, Vec<(String, Density)>)]) -> Vec<Vec<Vec<String>>> {
     let font = ("sans-serif", PANEL_FONT).into_font();
-    let fits = |text: &str| font.box_size(text).map_or(true, |(w, _)| w + 6 <= PANEL_WIDTH);
+    let fits = |text: &str| font.box_size(text).map_or(true, |(w, _)| w <= TITLE_ROOM);
     panels.iter().map(|(_, p)| p.iter().map(|(name, _)| wrap_title(name, fits)).collect()).collect()
 }
 
-fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[(ToyTask, Vec<(String, Density)>)], titles: &[Vec<Vec<String>>]) -> Result<(), String> {
+fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, panels: &[(ToyTask, Vec<(String, Density)>)], titles: &[Vec<Vec<String>>], header_lines: usize) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
     let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1);
     let (labels, body) = root.split_horizontally(110);
     let label_cells = labels.split_evenly((panels.len(), 1));
     let cells = body.split_evenly((panels.len(), columns));
-    let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1);
     for (row, (task, row_panels)) in panels.iter().enumerate() {
         label_cells[row]
             .draw(&Text::new(task.name(), (8, label_cells[row].dim_in_pixel().1 as i32 / 2), ("sans-serif", 17)))
@@ -171,13 +173,13 @@ pub fn write_toy_grid(records: &[RunRecord], title: &str, folder: &Path) -> Resu
     ensure_font()?;
     let panels = toy_grid_panels(records)?;
     let titles = panel_titles(&panels);
-    let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1) as u32;
+    let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1);
     let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1) as u32;
-    let size = (110 + PANEL_WIDTH * columns, 40 + (200 + PANEL_LINE * (header_lines - 1)) * panels.len() as u32);
+    let size = (110 + PANEL_WIDTH * columns, 40 + (200 + PANEL_LINE * (header_lines as u32 - 1)) * panels.len() as u32);
     let png = Staged::new(folder.join("toy_grid.png"));
-    png.done(draw_toy_grid(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, &panels, &titles))?;
+    png.done(draw_toy_grid(BitMapBackend::new(&png.temporary, size).into_drawing_area(), title, &panels, &titles, header_lines))?;
     let svg = Staged::new(folder.join("toy_grid.svg"));
-    svg.done(draw_toy_grid(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, &panels, &titles))
+    svg.done(draw_toy_grid(SVGBackend::new(&svg.temporary, size).into_drawing_area(), title, &panels, &titles, header_lines))
 }
 
 /// A figure drawn to a temporary file in the same folder and renamed into place, so a figure
@@ -400,7 +402,7 @@ mod tests {
         let titles = panel_titles(&[(ToyTask::Moons, vec![(wide.to_string(), density)])]);
         assert!(titles[0][0].len() > 1);
         for line in &titles[0][0] {
-            assert!(font.box_size(line).unwrap().0 + 6 <= PANEL_WIDTH, "{line:?}");
+            assert!(font.box_size(line).unwrap().0 <= TITLE_ROOM, "{line:?}");
         }
     }
 }
