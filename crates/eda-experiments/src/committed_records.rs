@@ -1,29 +1,67 @@
-//! A locomotion run's record committed beside its report, `results/<name>/runs/<id>.json`, with
-//! the evaluation keys it answers (content hashes of everything each method's score depends
-//! on). A later `eda run`, on another machine and without the stage cache, takes a run whose
-//! keys match from there instead of computing it again. So a table that takes longer than one
-//! sitting is computed a few rows at a time (`eda run --datasets`) and its finished rows are
-//! committed; the cache, which holds the models, stays a local working folder.
+//! A run's record committed beside its report, `results/<name>/runs/<id>.json`, with the keys
+//! it answers (content hashes of everything its numbers depend on). A later `eda run`, on
+//! another machine and without the stage cache, takes a run whose keys match from there instead
+//! of computing it again. So an experiment that takes longer than one sitting is computed a few
+//! rows (`eda run --datasets`, locomotion) or seeds (`--seed`, a toy experiment with
+//! `report.commit_records`) at a time and its finished runs are committed; the cache, which
+//! holds the models, stays a local working folder.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use crate::artifact_cache::{read_json, write_json};
-use crate::locomotion_config::{LocomotionRun, Method};
-use crate::locomotion_keys::Keys;
-use crate::locomotion_record::LocomotionRecord;
+use crate::config::ReportConfig;
+use crate::sweep::RunSpec;
+use crate::toy_runner::{RunKeys, RunRecord};
 use crate::ExperimentError;
+#[cfg(feature = "mujoco")]
+pub use locomotion::*;
 
-/// What `results/<name>/runs/<id>.json` holds.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CommittedRecord {
-    /// Method -> its evaluation key, for the config the record was computed from.
-    pub evals: BTreeMap<Method, String>,
-    /// The run's record.
-    pub record: LocomotionRecord,
+/// For each toy run, its committed record when `results` has one computed from exactly this
+/// run (the same name, config, swept values and stage keys), else None: a record of another
+/// config is stale and is overwritten when the run is computed. A file that does not parse is
+/// an error naming it.
+pub fn committed_toy_records(runs: &[RunSpec], results: &Path) -> Result<Vec<Option<RunRecord>>, ExperimentError> {
+    runs.iter()
+        .map(|run| {
+            let path = committed_path(results, &run.id);
+            if !path.exists() {
+                return Ok(None);
+            }
+            let record: RunRecord = read_json(&path)?;
+            let same = record.id == run.id && record.config == run.toy && record.swept == run.swept && record.keys == RunKeys::of(&run.toy, run.dataset_digest.as_deref());
+            Ok(same.then_some(record))
+        })
+        .collect()
+}
+
+/// A toy experiment's runs split by `report.commit_records`: each run's committed record (all
+/// None when the experiment does not commit them), and the runs without one, to compute.
+pub fn split_committed(runs: &[RunSpec], report: &ReportConfig, results: &Path) -> Result<(Vec<Option<RunRecord>>, Vec<RunSpec>), ExperimentError> {
+    let committed = if report.commit_records { committed_toy_records(runs, results)? } else { vec![None; runs.len()] };
+    let pending = runs.iter().zip(&committed).filter(|(_, c)| c.is_none()).map(|(r, _)| r.clone()).collect();
+    Ok((committed, pending))
+}
+
+/// Every run's record in the experiment's order: its committed one, else the next of
+/// `computed` (the records of the pending runs, in order). A committed record is also written
+/// where `eda report` reads the run folder `out`'s records.
+pub fn merge_committed(committed: Vec<Option<RunRecord>>, computed: Vec<RunRecord>, out: &Path) -> Result<Vec<RunRecord>, ExperimentError> {
+    let mut computed = computed.into_iter();
+    committed
+        .into_iter()
+        .map(|c| match c {
+            Some(record) => {
+                write_json(&out.join("runs").join(&record.id).join("result.json"), &record)?;
+                Ok(record)
+            }
+            None => Ok(computed.next().expect("a record of every pending run")),
+        })
+        .collect()
+}
+
+/// Commits each toy record under `results`, atomically; records of other runs stay.
+pub fn commit_toy_records(records: &[RunRecord], results: &Path) -> Result<(), ExperimentError> {
+    records.iter().try_for_each(|record| write_json(&committed_path(results, &record.id), record))
 }
 
 /// Where run `id`'s committed record lives under the report folder `results`.
@@ -31,29 +69,55 @@ pub fn committed_path(results: &Path, id: &str) -> PathBuf {
     results.join("runs").join(format!("{id}.json"))
 }
 
-/// For each run, its committed record when `results` has one computed for exactly this run
-/// (every method's evaluation key equal), else None: a record of another config is stale and
-/// is overwritten when the run is computed. A file that does not parse is an error naming it.
-pub fn committed_records(runs: &[LocomotionRun], results: &Path) -> Result<Vec<Option<LocomotionRecord>>, ExperimentError> {
-    runs.iter()
-        .map(|run| {
-            let path = committed_path(results, &run.id);
-            if !path.exists() {
-                return Ok(None);
-            }
-            let committed: CommittedRecord = read_json(&path)?;
-            Ok((committed.evals == Keys::of(&run.config)?.evals && committed.record.id == run.id).then_some(committed.record))
-        })
-        .collect()
-}
+/// A locomotion run's committed record, with the evaluation key of each of its methods.
+#[cfg(feature = "mujoco")]
+mod locomotion {
+    use std::collections::BTreeMap;
+    use std::path::Path;
 
-/// Commits each record of `records` (records of runs of `runs`) under `results`, atomically.
-/// Records of other runs stay: a run with `--seed` or a narrower dataset list leaves the
-/// table's other rows alone.
-pub fn commit_records(runs: &[LocomotionRun], records: &[LocomotionRecord], results: &Path) -> Result<(), ExperimentError> {
-    for record in records {
-        let run = runs.iter().find(|r| r.id == record.id).expect("a record of one of the runs");
-        write_json(&committed_path(results, &record.id), &CommittedRecord { evals: Keys::of(&run.config)?.evals, record: record.clone() })?;
+    use serde::{Deserialize, Serialize};
+
+    use super::committed_path;
+    use crate::artifact_cache::{read_json, write_json};
+    use crate::locomotion_config::{LocomotionRun, Method};
+    use crate::locomotion_keys::Keys;
+    use crate::locomotion_record::LocomotionRecord;
+    use crate::ExperimentError;
+
+    /// What `results/<name>/runs/<id>.json` holds.
+    #[derive(Debug, Clone, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct CommittedRecord {
+        /// Method -> its evaluation key, for the config the record was computed from.
+        pub evals: BTreeMap<Method, String>,
+        /// The run's record.
+        pub record: LocomotionRecord,
     }
-    Ok(())
+
+    /// For each run, its committed record when `results` has one computed for exactly this run
+    /// (every method's evaluation key equal), else None: a record of another config is stale and
+    /// is overwritten when the run is computed. A file that does not parse is an error naming it.
+    pub fn committed_records(runs: &[LocomotionRun], results: &Path) -> Result<Vec<Option<LocomotionRecord>>, ExperimentError> {
+        runs.iter()
+            .map(|run| {
+                let path = committed_path(results, &run.id);
+                if !path.exists() {
+                    return Ok(None);
+                }
+                let committed: CommittedRecord = read_json(&path)?;
+                Ok((committed.evals == Keys::of(&run.config)?.evals && committed.record.id == run.id).then_some(committed.record))
+            })
+            .collect()
+    }
+
+    /// Commits each record of `records` (records of runs of `runs`) under `results`, atomically.
+    /// Records of other runs stay: a run with `--seed` or a narrower dataset list leaves the
+    /// table's other rows alone.
+    pub fn commit_records(runs: &[LocomotionRun], records: &[LocomotionRecord], results: &Path) -> Result<(), ExperimentError> {
+        for record in records {
+            let run = runs.iter().find(|r| r.id == record.id).expect("a record of one of the runs");
+            write_json(&committed_path(results, &record.id), &CommittedRecord { evals: Keys::of(&run.config)?.evals, record: record.clone() })?;
+        }
+        Ok(())
+    }
 }

@@ -52,6 +52,11 @@ pub struct ReportConfig {
     pub toy_grid: bool,
     /// Draw curves of the metrics over this swept field (e.g. `align.beta`, `k`).
     pub ablation: Option<String>,
+    /// Keep each finished run's record beside the report (`<results>/runs/<id>.json`, its
+    /// samples as grid images) and take a run whose keys match from there instead of computing
+    /// it: for an experiment longer than one sitting, run a few seeds at a time (`--seed`) and
+    /// commit their records. Off by default, so that a fresh clone's quickstart computes.
+    pub commit_records: bool,
 }
 
 fn all_tasks() -> Vec<ToyTask> {

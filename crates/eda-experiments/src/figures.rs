@@ -15,9 +15,9 @@ use plotters::style::FontStyle;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::artifact_cache::read_points;
 use crate::results_store::{group_by_setting, mean_std, summary_values};
 use crate::sweep::swept_label;
+use crate::toy_image::{pixel, SampleImage, PIXELS, VIEW};
 use crate::toy_runner::RunRecord;
 use crate::ExperimentError;
 
@@ -35,24 +35,29 @@ fn ensure_font() -> Result<(), ExperimentError> {
     .map_err(|why| ExperimentError::Io { path: FONT_PATH.into(), why })
 }
 
-const VIEW: f64 = 4.5;
-const PIXELS: usize = 72;
-
-/// A density image on `[-4.5, 4.5]^2`, scaled to its maximum.
+/// A density image on `[-VIEW, VIEW]^2`, scaled to its maximum.
 struct Density {
     cells: Vec<f64>,
 }
 
 impl Density {
+    /// The image of `points`, each weighted by `weights` (1 when None).
     fn new(points: &[f32], weights: Option<&[f64]>) -> Self {
         let mut cells = vec![0.0; PIXELS * PIXELS];
         for (i, p) in points.chunks_exact(2).enumerate() {
-            let cell = |v: f32| ((v as f64 + VIEW) / (2.0 * VIEW) * PIXELS as f64).floor();
-            let (x, y) = (cell(p[0]), cell(p[1]));
-            if (0.0..PIXELS as f64).contains(&x) && (0.0..PIXELS as f64).contains(&y) {
-                cells[y as usize * PIXELS + x as usize] += weights.map_or(1.0, |w| w[i]);
+            if let Some(cell) = pixel(p[0], p[1]) {
+                cells[cell] += weights.map_or(1.0, |w| w[i]);
             }
         }
+        Self::scaled(cells)
+    }
+
+    /// The image of a run's samples as its record keeps them.
+    fn of_image(image: &SampleImage) -> Self {
+        Self::scaled(image.counts.iter().map(|&c| c as f64).collect())
+    }
+
+    fn scaled(cells: Vec<f64>) -> Self {
         let max = cells.iter().cloned().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         Self { cells: cells.into_iter().map(|c| c / max).collect() }
     }
@@ -118,8 +123,7 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
         if entry.1.is_empty() {
             let data = c.task.sample(c.eval_samples, &mut ChaCha8Rng::seed_from_u64(c.seed));
             entry.1.push(("data".into(), Density::new(&data.points, None)));
-            let behavior = read_points(&record.behavior_samples, c.eval_samples)?;
-            entry.1.push(("behavior model".into(), Density::new(&behavior, None)));
+            entry.1.push(("behavior model".into(), Density::of_image(&record.behavior_image)));
         }
         let tilt = tilt_label(c.align.alpha, c.align.beta);
         // Columns that share a tilt share its target: draw it once, before the first of them.
@@ -131,8 +135,7 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
         }
         // Columns that share a tilt differ in the other swept fields: name them.
         let others: String = record.swept.iter().filter(|(k, _)| !matches!(k.as_str(), "align.beta" | "align.alpha")).map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
-        let aligned = read_points(&record.aligned_samples, c.eval_samples)?;
-        entry.1.push((format!("aligned {tilt}{others}"), Density::new(&aligned, None)));
+        entry.1.push((format!("aligned {tilt}{others}"), Density::of_image(&record.aligned_image)));
     }
     Ok(rows.into_values().collect())
 }

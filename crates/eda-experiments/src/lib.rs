@@ -3,7 +3,6 @@
 
 mod artifact_cache;
 mod artifact_lock;
-#[cfg(feature = "mujoco")]
 pub mod committed_records;
 pub mod config;
 pub mod critic_job;
@@ -41,6 +40,7 @@ pub mod slurm;
 pub mod sweep;
 pub mod termination;
 pub mod torch_comparison;
+pub mod toy_image;
 pub mod toy_runner;
 pub mod training_stage;
 mod worker_pool;

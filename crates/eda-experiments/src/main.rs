@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use eda_experiments::committed_records::{commit_toy_records, merge_committed, split_committed};
 use eda_experiments::config::LoadedExperiment;
 use eda_experiments::report::{write_report, ExperimentIndex};
 use eda_experiments::sweep::expand;
@@ -339,7 +340,8 @@ fn experiment_plan(
     let name = experiment.config.name;
     let (out, results) = run_folders(&name, out, results);
     let cache = cache.unwrap_or_else(|| out.join("cache"));
-    let plan = toy_plan(&runs, &out, &cache);
+    let (_, pending) = split_committed(&runs, &experiment.config.report, &results)?;
+    let plan = toy_plan(&pending, &out, &cache);
     Ok((name, out, results, cache, plan))
 }
 
@@ -393,22 +395,26 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
     }
     let experiment = LoadedExperiment::load(&config)?;
     let runs = expand(&experiment, (!seeds.is_empty()).then_some(&seeds[..]))?;
+    let (out, results) = run_folders(&experiment.config.name, out, results);
+    let (committed, pending) = split_committed(&runs, &experiment.config.report, &results)?;
     let device = eda_models::device_from_name(&device).map_err(|e| ExperimentError::Config {
         file: config.clone(),
         key: "--device".into(),
         why: e.to_string(),
     })?;
     let name = &experiment.config.name;
-    let (out, results) = run_folders(name, out, results);
     let workers = workers.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let cache = cache.unwrap_or_else(|| out.join("cache"));
     if let Some(expected) = plan {
-        check_plan(&config, &expected, &toy_plan(&runs, &out, &cache))?;
+        check_plan(&config, &expected, &toy_plan(&pending, &out, &cache))?;
     }
     let log = Log::default();
     log.line(format!("{}: {} runs, cache {}, report {}", config.display(), runs.len(), cache.display(), results.display()));
+    if pending.len() < runs.len() {
+        log.line(format!("{} of them taken from their committed records in {}", runs.len() - pending.len(), results.join("runs").display()));
+    }
     let options = RunOptions { out: out.clone(), cache, scope: scope.clone(), workers, device, dry_run };
-    let (records, counts) = run_toy_experiment(&runs, &options, &log)?;
+    let (computed, counts) = run_toy_experiment(&pending, &options, &log)?;
     if dry_run {
         return Ok(());
     }
@@ -419,6 +425,10 @@ fn run_experiment(args: RunArgs) -> Result<(), ExperimentError> {
         log.line(format!("level {name} done in {:.1?}", start.elapsed()));
         return Ok(());
     }
+    if experiment.config.report.commit_records {
+        commit_toy_records(&computed, &results)?;
+    }
+    let records = merge_committed(committed, computed, &out)?;
     let index = ExperimentIndex {
         name: name.clone(),
         config_file: config.clone(),

@@ -20,6 +20,7 @@ use crate::artifact_cache::{read_json, read_points, stage_key, write_json, write
 use crate::progress_log::Log;
 use crate::run_scope::{check_complete, PlannedArtifact, PlannedLevel, RunScope};
 use crate::sweep::RunSpec;
+use crate::toy_image::SampleImage;
 use crate::training_stage::{stage_failed, Curve, TrainingStage};
 use crate::worker_pool::{distinct_by, parallel};
 use crate::ExperimentError;
@@ -75,10 +76,10 @@ pub struct RunRecord {
     pub pretrain_curve: Curve,
     /// Alignment loss.
     pub align_curve: Curve,
-    /// The samples behind the metrics (little-endian f32 pairs).
-    pub behavior_samples: PathBuf,
-    /// The aligned policy's samples.
-    pub aligned_samples: PathBuf,
+    /// The behavior model's samples behind the metrics, binned for the toy grid.
+    pub behavior_image: SampleImage,
+    /// The aligned policy's samples, binned.
+    pub aligned_image: SampleImage,
 }
 
 /// How to run.
@@ -287,12 +288,12 @@ impl ToyStages<'_> {
         let metrics_path = cache.path("metrics", &keys.metrics, "json");
         let behavior_samples = cache.path("samples", &keys.behavior_samples, "f32");
         let aligned_samples = cache.path("samples", &keys.aligned_samples, "f32");
+        let b = read_points(&behavior_samples, c.eval_samples)?;
+        let a = read_points(&aligned_samples, c.eval_samples)?;
         let computed = match cache.claim("metrics", &keys.metrics, &metrics_path, &run.id, self.log)? {
             None => false,
             Some(_lock) => {
                 let reference = toy_reference(c).map_err(|e| stage_failed("metrics", &run.id, e))?;
-                let b = read_points(&behavior_samples, c.eval_samples)?;
-                let a = read_points(&aligned_samples, c.eval_samples)?;
                 let mut result = ToyResult::measure(c, &reference, &b, &a);
                 result.score_move = self.score_move(c, keys).map_err(|e| stage_failed("metrics", &run.id, e))?;
                 write_json(&metrics_path, &result)?;
@@ -310,8 +311,8 @@ impl ToyStages<'_> {
             result,
             pretrain_curve: read_json(&cache.path("behavior", &keys.behavior, "json"))?,
             align_curve: read_json(&cache.path("aligned", &keys.aligned, "json"))?,
-            behavior_samples,
-            aligned_samples,
+            behavior_image: SampleImage::of(&b),
+            aligned_image: SampleImage::of(&a),
         };
         let run_dir = self.options.out.join("runs").join(&run.id);
         std::fs::create_dir_all(&run_dir).map_err(|e| ExperimentError::io(&run_dir, e))?;

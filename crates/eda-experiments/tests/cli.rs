@@ -150,6 +150,62 @@ fn a_beta_sweep_trains_the_behavior_model_once_and_a_rerun_reuses_everything() {
     assert_eq!(std::fs::read_to_string(dir.join("out/report/table.md")).unwrap(), table);
 }
 
+/// With `report.commit_records`, each finished run's record is committed beside the report, and
+/// a later sitting with another run folder and an empty cache takes it from there: a seed run
+/// alone is not run again, the report of all seeds is the same whichever sitting computed each
+/// run, and a record of another config is not taken.
+#[test]
+fn committed_toy_records_stand_in_for_their_runs_in_a_later_sitting() {
+    let dir = scratch("committed");
+    let body = |align: usize| format!("name: committed\ntasks: [moons]\nseeds: [0, 1]\n{}\nreport: {{toy_grid: true, commit_records: true}}\n", tiny(60, align));
+    let config = write_config(&dir, "committed", &body(20));
+    let results = dir.join("results");
+    let sitting = |out: &str, seeds: &[&str]| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_eda"));
+        command.arg("run").arg(&config).arg("--out").arg(dir.join(out)).arg("--results").arg(&results).args(["--workers", "1"]);
+        for seed in seeds {
+            command.args(["--seed", seed]);
+        }
+        let output = command.output().unwrap();
+        assert!(output.status.success(), "{out}: {}", stderr(&output));
+        counts(&dir.join(out))["stages"].clone()
+    };
+    let committed = || std::fs::read_dir(results.join("runs")).map_or(0, |d| d.count());
+    let report = |file: &str| std::fs::read(results.join(file)).unwrap();
+
+    let first = sitting("first", &["0"]);
+    assert_eq!(first["align"], serde_json::json!([1, 0]));
+    assert_eq!(committed(), 1);
+    let grid = report("toy_grid.png");
+
+    // Both seeds, without the first sitting's cache: only seed 1 is computed.
+    let second = sitting("second", &[]);
+    for (stage, computed) in [("behavior", 1), ("align", 1), ("samples", 2), ("metrics", 1)] {
+        assert_eq!(second[stage], serde_json::json!([computed, 0]), "{stage}");
+    }
+    assert_eq!(committed(), 2);
+    assert!(report("toy_grid.png") == grid, "the grid (seed 0's panels) drawn from seed 0's committed record differs from the one drawn when it was computed");
+    let (table, summary) = (report("table.md"), report("summary.csv"));
+    assert_eq!(String::from_utf8_lossy(&summary).lines().count(), 3, "a header and both seeds");
+
+    // A third sitting computes nothing and writes the same report; `eda report` reads its folder.
+    let third = sitting("third", &[]);
+    for stage in ["behavior", "align", "samples", "metrics"] {
+        assert_eq!(third[stage], serde_json::json!([0, 0]), "{stage}");
+    }
+    assert!(report("table.md") == table && report("summary.csv") == summary && report("toy_grid.png") == grid);
+    std::fs::remove_file(results.join("summary.csv")).unwrap();
+    let again = eda(&["report", dir.join("third").to_str().unwrap()]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(report("summary.csv") == summary);
+
+    // Another alignment length: seed 0's record is stale and its run is computed again.
+    std::fs::write(&config, body(30)).unwrap();
+    let fourth = sitting("fourth", &["0"]);
+    assert_eq!(fourth["align"], serde_json::json!([1, 0]));
+    assert_eq!(committed(), 2);
+}
+
 fn has_file(out: &Path, prefix: &str, suffix: &str) -> bool {
     std::fs::read_dir(out.join("cache"))
         .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(prefix) && e.file_name().to_string_lossy().ends_with(suffix)))
