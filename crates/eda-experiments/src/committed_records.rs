@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::artifact_cache::{read_json, write_json};
+use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::config::ReportConfig;
 use crate::sweep::RunSpec;
 use crate::toy_runner::{RunKeys, RunRecord};
@@ -59,9 +59,14 @@ pub fn merge_committed(committed: Vec<Option<RunRecord>>, computed: Vec<RunRecor
         .collect()
 }
 
-/// Commits each toy record under `results`, atomically; records of other runs stay.
+/// Commits each toy record under `results`, atomically; records of other runs stay. Compact
+/// JSON: pretty-printed, the two images' 10,368 counts take a line each (120 kB, against 50).
 pub fn commit_toy_records(records: &[RunRecord], results: &Path) -> Result<(), ExperimentError> {
-    records.iter().try_for_each(|record| write_json(&committed_path(results, &record.id), record))
+    records.iter().try_for_each(|record| {
+        let path = committed_path(results, &record.id);
+        let text = serde_json::to_vec(record).map_err(|e| ExperimentError::io(&path, e))?;
+        write_atomic(&path, &text)
+    })
 }
 
 /// Where run `id`'s committed record lives under the report folder `results`.
