@@ -6,8 +6,9 @@
 # so toys set the tilt directly. Criterion: aligned TV to the target at most the behavior
 # model's TV to the data + 0.05, on the 3-seed means. The length and the anchor come from
 # diagnostics/sharp-target-checkerboard.yaml and sharp-target-anchor-8000-seeds.yaml (5 of 6 for
-# the sharper target). About 2.5 h on two cores from nothing: `--seed` runs one seed, and each
-# finished run's record is committed under results/toy-recipe/runs/ (report.commit_records).
+# the sharper target). About 30 min a seed on two cores: `--seed` runs one seed, and each
+# finished run's record is committed under results/toy-recipe/runs/ (report.commit_records),
+# from which a run without a cache rebuilds the report in seconds.
 include: full.yaml
 name: toy-recipe
 seeds: [0, 1, 2]
