@@ -8,6 +8,8 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::de::DeserializeOwned;
+
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::config::ReportConfig;
 use crate::sweep::RunSpec;
@@ -23,13 +25,8 @@ pub use locomotion::*;
 pub fn committed_toy_records(runs: &[RunSpec], results: &Path) -> Result<Vec<Option<RunRecord>>, ExperimentError> {
     runs.iter()
         .map(|run| {
-            let path = committed_path(results, &run.id);
-            if !path.exists() {
-                return Ok(None);
-            }
-            let record: RunRecord = read_json(&path)?;
-            let same = record.id == run.id && record.config == run.toy && record.swept == run.swept && record.keys == RunKeys::of(&run.toy, run.dataset_digest.as_deref());
-            Ok(same.then_some(record))
+            let same = |record: &RunRecord| record.id == run.id && record.config == run.toy && record.swept == run.swept && record.keys == RunKeys::of(&run.toy, run.dataset_digest.as_deref());
+            Ok(read_committed::<RunRecord>(results, &run.id)?.filter(same))
         })
         .collect()
 }
@@ -74,6 +71,13 @@ pub fn committed_path(results: &Path, id: &str) -> PathBuf {
     results.join("runs").join(format!("{id}.json"))
 }
 
+/// Run `id`'s committed record under `results`, or None when it has none; a file that does not
+/// parse is an error naming it.
+fn read_committed<T: DeserializeOwned>(results: &Path, id: &str) -> Result<Option<T>, ExperimentError> {
+    let path = committed_path(results, id);
+    if path.exists() { read_json(&path).map(Some) } else { Ok(None) }
+}
+
 /// A locomotion run's committed record, with the evaluation key of each of its methods.
 #[cfg(feature = "mujoco")]
 mod locomotion {
@@ -82,8 +86,8 @@ mod locomotion {
 
     use serde::{Deserialize, Serialize};
 
-    use super::committed_path;
-    use crate::artifact_cache::{read_json, write_json};
+    use super::{committed_path, read_committed};
+    use crate::artifact_cache::write_json;
     use crate::locomotion_config::{LocomotionRun, Method};
     use crate::locomotion_keys::Keys;
     use crate::locomotion_record::LocomotionRecord;
@@ -105,11 +109,9 @@ mod locomotion {
     pub fn committed_records(runs: &[LocomotionRun], results: &Path) -> Result<Vec<Option<LocomotionRecord>>, ExperimentError> {
         runs.iter()
             .map(|run| {
-                let path = committed_path(results, &run.id);
-                if !path.exists() {
+                let Some(committed) = read_committed::<CommittedRecord>(results, &run.id)? else {
                     return Ok(None);
-                }
-                let committed: CommittedRecord = read_json(&path)?;
+                };
                 Ok((committed.evals == Keys::of(&run.config)?.evals && committed.record.id == run.id).then_some(committed.record))
             })
             .collect()

@@ -114,7 +114,7 @@ fn tilt_label(alpha: f64, beta: f64) -> String {
 }
 
 /// Panels of the toy grid: per task (row), the column titles and their densities.
-fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, Density)>)>, ExperimentError> {
+fn toy_grid_panels(records: &[RunRecord]) -> Vec<(ToyTask, Vec<(String, Density)>)> {
     let mut rows: BTreeMap<usize, (ToyTask, Vec<(String, Density)>)> = BTreeMap::new();
     for ((order, _), group) in group_by_setting(records) {
         let record = group[0];
@@ -137,7 +137,7 @@ fn toy_grid_panels(records: &[RunRecord]) -> Result<Vec<(ToyTask, Vec<(String, D
         let others: String = record.swept.iter().filter(|(k, _)| !matches!(k.as_str(), "align.beta" | "align.alpha")).map(|(k, v)| format!(" {}", swept_label(k, v, &record.swept))).collect();
         entry.1.push((format!("aligned {tilt}{others}"), Density::of_image(&record.aligned_image)));
     }
-    Ok(rows.into_values().collect())
+    rows.into_values().collect()
 }
 
 /// Width of a toy panel in pixels; its plot is square.
@@ -174,7 +174,7 @@ fn draw_toy_grid<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, 
 /// Writes `toy_grid.png` and `toy_grid.svg` into `folder`.
 pub fn write_toy_grid(records: &[RunRecord], title: &str, folder: &Path) -> Result<(), ExperimentError> {
     ensure_font()?;
-    let panels = toy_grid_panels(records)?;
+    let panels = toy_grid_panels(records);
     let titles = panel_titles(&panels);
     let header_lines = titles.iter().flatten().map(Vec::len).max().unwrap_or(1);
     let columns = panels.iter().map(|(_, p)| p.len()).max().unwrap_or(1) as u32;
