@@ -49,7 +49,7 @@ fn main() {
     let data = Transitions::new(meta, c, "chain").expect("a valid set");
     let device = Device::flex().autodiff();
     let iql = Iql::new(IqlNetConfig { state_dim: N, action_dim: 1, hidden: vec![64, 64], layer_norm: false }, 0, &device).expect("valid");
-    let config = IqlConfig { expectile: 0.9, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps: 4000, reward_scale: 1.0 };
+    let config = IqlConfig { expectile: 0.9, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps: 4000, reward_scale: 1.0, conservative: None };
     let iql = train_iql(iql, &data, &config, 0, &device, None, |_, _| {}).expect("training").valid();
     let eye: Vec<f32> = (0..N).flat_map(one_hot).collect();
     let learned: Vec<f32> = iql.value(Tensor::from_data(TensorData::new(eye, [N, N]), &Device::flex())).into_data().iter::<f32>().collect();

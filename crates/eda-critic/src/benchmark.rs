@@ -27,6 +27,7 @@ fn random_batch(batch: usize, net: &IqlNetConfig, rng: &mut ChaCha8Rng, device: 
         rewards: standard_normal(batch, 1, rng, device).squeeze_dim(1),
         next_states: standard_normal(batch, net.state_dim, rng, device),
         dones: Tensor::zeros([batch], device),
+        uniform_inputs: None,
     }
 }
 

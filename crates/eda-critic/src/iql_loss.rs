@@ -1,4 +1,5 @@
-//! The two IQL losses, each a direct transcription of its METHOD.md equation.
+//! The two IQL losses, each a direct transcription of its METHOD.md equation, and CQL's
+//! conservative penalty that can be added to the second.
 
 use burn::tensor::Tensor;
 
@@ -14,6 +15,32 @@ pub fn expectile_loss(u: Tensor<1>, tau: f64) -> Tensor<1> {
 /// (and detached) by the caller.
 pub fn td_loss(q1: Tensor<1>, q2: Tensor<1>, y: Tensor<1>) -> Tensor<1> {
     ((q1 - y.clone()).square().mean() + (q2 - y).square().mean()) * 0.5
+}
+
+/// CQL(H)'s penalty on one Q network (Kumar et al. 2020, eq. 4; not in METHOD.md):
+/// `E_s [log (1/N) sum_j exp Q(s, a_j) - Q(s, a)]`, with `q_uniform` `[B, N]` the network's Q at
+/// N actions drawn uniformly from the action box and `q_data` `[B]` its Q at the dataset's
+/// actions. Minimising it lowers Q where the data has no actions and raises it where it has.
+pub fn conservative_penalty(q_uniform: Tensor<2>, q_data: Tensor<1>) -> Tensor<1> {
+    let n = q_uniform.dims()[1];
+    let peak = q_uniform.clone().max_dim(1).detach();
+    let log_mean_exp = ((q_uniform - peak.clone()).exp().sum_dim(1).log() + peak).squeeze_dim(1) - (n as f64).ln();
+    (log_mean_exp - q_data).mean()
+}
+
+/// The gradient of [`conservative_penalty`]: with respect to `q_uniform[b, j]` (row-major
+/// `[B, N]`) the softmax of the row over `B`, and with respect to every `q_data[b]` `-1 / B`
+/// (the second value).
+pub fn conservative_penalty_gradient(q_uniform: &[f32], n: usize) -> (Vec<f32>, f32) {
+    let per_row = 1.0 / (q_uniform.len() / n) as f32;
+    let mut grad = Vec::with_capacity(q_uniform.len());
+    for row in q_uniform.chunks_exact(n) {
+        let peak = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let exps: Vec<f32> = row.iter().map(|q| (q - peak).exp()).collect();
+        let total: f32 = exps.iter().sum();
+        grad.extend(exps.iter().map(|e| e / total * per_row));
+    }
+    (grad, -per_row)
 }
 
 /// The gradient of (M5) with respect to `u`, as burn's autodiff forms it from
@@ -44,4 +71,45 @@ pub fn td_loss_gradient(q: &[f32], y: &[f32]) -> Vec<f32> {
             g + g
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::tensor::{Device, TensorData};
+
+    /// The penalty's gradient against central finite differences of the penalty itself, and
+    /// its value against the formula written out in f64 (one row with a large Q, where a
+    /// log-sum-exp without its shift would overflow).
+    #[test]
+    fn the_conservative_penalty_and_its_gradient_match_finite_differences() {
+        let (b, n) = (3, 4);
+        let q_uniform: Vec<f32> = vec![0.3, -1.2, 2.0, 0.7, 90.0, 88.5, 91.0, 60.0, -0.4, -0.4, 0.1, -2.0];
+        let q_data = vec![0.5f32, 89.0, -1.0];
+        let device = Device::flex();
+        let penalty = |qu: &[f32], qd: &[f32]| {
+            let qu = Tensor::<2>::from_data(TensorData::new(qu.to_vec(), [b, n]), &device);
+            let qd = Tensor::<1>::from_data(TensorData::new(qd.to_vec(), [b]), &device);
+            conservative_penalty(qu, qd).into_scalar::<f64>()
+        };
+        let exact: f64 = q_uniform.chunks(n).zip(&q_data).map(|(row, &d)| {
+            let peak = row.iter().map(|&q| q as f64).fold(f64::MIN, f64::max);
+            peak + (row.iter().map(|&q| (q as f64 - peak).exp()).sum::<f64>() / n as f64).ln() - d as f64
+        }).sum::<f64>() / b as f64;
+        assert!((penalty(&q_uniform, &q_data) - exact).abs() < 1e-4, "{} against {exact}", penalty(&q_uniform, &q_data));
+        let (grad, grad_data) = conservative_penalty_gradient(&q_uniform, n);
+        let h = 1e-2f32;
+        for i in 0..q_uniform.len() {
+            let (mut up, mut down) = (q_uniform.clone(), q_uniform.clone());
+            up[i] += h;
+            down[i] -= h;
+            let numeric = (penalty(&up, &q_data) - penalty(&down, &q_data)) / (2.0 * h as f64);
+            assert!((numeric - grad[i] as f64).abs() < 2e-3, "d/dq_uniform[{i}]: {numeric} against {}", grad[i]);
+        }
+        let (mut up, mut down) = (q_data.clone(), q_data.clone());
+        up[1] += h;
+        down[1] -= h;
+        let numeric = (penalty(&q_uniform, &up) - penalty(&q_uniform, &down)) / (2.0 * h as f64);
+        assert!((numeric - grad_data as f64).abs() < 2e-3, "d/dq_data: {numeric} against {grad_data}");
+    }
 }

@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::iql_loss::{expectile_loss, expectile_loss_gradient, td_loss, td_loss_gradient};
+use crate::iql_loss::{conservative_penalty, conservative_penalty_gradient, expectile_loss, expectile_loss_gradient, td_loss, td_loss_gradient};
 use crate::transition_batch::{TransitionBatch, TransitionTable};
 use crate::{CriticError, Iql};
 
@@ -32,11 +32,29 @@ pub struct IqlConfig {
     pub steps: usize,
     /// Rewards are multiplied by this before training (see `eda_data::locomotion_reward_scale`).
     pub reward_scale: f64,
+    /// CQL's conservative penalty added to the Q step; none by default, and then left out of
+    /// the serialised config so that earlier cache keys stay valid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub conservative: Option<ConservativePenalty>,
+}
+
+/// CQL(H)'s penalty ([`conservative_penalty`]) in the Q step: `L_Q + weight x` the mean over
+/// both networks of the penalty, with `actions` uniform actions per state in the box
+/// `[-1, 1]^|A|`. It makes Q prefer the data's actions to others at the same state, which is
+/// what a critic that extrapolates along one direction (docs/robust-alignment.md, "The
+/// critic's lean") lacks. It costs `1 + actions` times the Q networks' rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConservativePenalty {
+    /// Against the TD loss (M6), whose scale is set by `reward_scale`.
+    pub weight: f64,
+    /// Uniform actions per state in the log-sum-exp (N).
+    pub actions: usize,
 }
 
 impl Default for IqlConfig {
     fn default() -> Self {
-        Self { expectile: 0.7, discount: 0.99, target_rate: 0.005, learning_rate: 3e-4, batch_size: 256, steps: 1_500_000, reward_scale: 1.0 }
+        Self { expectile: 0.7, discount: 0.99, target_rate: 0.005, learning_rate: 3e-4, batch_size: 256, steps: 1_500_000, reward_scale: 1.0, conservative: None }
     }
 }
 
@@ -61,6 +79,14 @@ impl IqlConfig {
         }
         if !self.reward_scale.is_finite() {
             return fail("reward_scale", "must be finite");
+        }
+        if let Some(c) = &self.conservative {
+            if !(c.weight.is_finite() && c.weight > 0.0) {
+                return fail("conservative.weight", "must be a positive number (leave `conservative` out for none)");
+            }
+            if c.actions == 0 {
+                return fail("conservative.actions", "must be at least 1");
+            }
         }
         Ok(())
     }
@@ -101,8 +127,15 @@ pub fn train_iql(
     }
     let table = TransitionTable::from_transitions(data, config.reward_scale as f32);
     let run = TrainingLoop { steps: config.steps, rows: table.len(), batch_size: config.batch_size, seed, learning_rate: config.learning_rate, device, checkpoint };
-    // The loop draws no random numbers; the RNG only fills the checkpoint format's slot.
-    let step = |iql: Iql, adam: &mut Adam, _: &mut ChaCha8Rng, _: usize, rows: &[usize]| update(iql, adam, table.batch(rows, device), config);
+    // Only the conservative penalty draws random numbers (its uniform actions); the RNG is
+    // checkpointed with the weights, so a resumed run draws what an uninterrupted one would.
+    let step = |iql: Iql, adam: &mut Adam, rng: &mut ChaCha8Rng, _: usize, rows: &[usize]| {
+        let mut batch = table.batch(rows, device);
+        if let Some(c) = &config.conservative {
+            batch.uniform_inputs = Some(table.uniform_inputs(rows, c.actions, rng, device));
+        }
+        update(iql, adam, batch, config)
+    };
     run.run(iql, ChaCha8Rng::seed_from_u64(seed), step, on_step)
 }
 
@@ -126,8 +159,25 @@ pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, co
     // (M6) both Q toward r + gamma (1 - d) V(s'), with V just updated and held fixed.
     let v_next = iql.value(batch.next_states).detach();
     let y = batch.rewards + (batch.dones.neg() + 1.0) * v_next * config.discount;
-    let (q1, q2) = iql.online_q().both(batch.states, batch.actions);
-    let (iql, q) = adam.step(iql, td_loss(q1, q2, y))?;
+    let loss = match (&config.conservative, batch.uniform_inputs) {
+        (None, _) => {
+            let (q1, q2) = iql.online_q().both(batch.states, batch.actions);
+            td_loss(q1, q2, y)
+        }
+        // The same, plus CQL's penalty, from one pass per network over the data's rows and
+        // then the uniform actions' (B x N rows, each state's N together).
+        (Some(c), Some(uniform)) => {
+            let rows = y.dims()[0];
+            let input = Tensor::cat(vec![Tensor::cat(vec![batch.states, batch.actions], 1), uniform], 0);
+            let [q1, q2] = iql.online_q().networks().map(|q| q.forward(input.clone()).squeeze_dim::<1>(1));
+            let data = |q: &Tensor<1>| q.clone().slice(0..rows);
+            let at_uniform = |q: &Tensor<1>| q.clone().slice(rows..rows * (1 + c.actions)).reshape([rows, c.actions]);
+            let penalty = (conservative_penalty(at_uniform(&q1), data(&q1)) + conservative_penalty(at_uniform(&q2), data(&q2))) * (0.5 * c.weight);
+            td_loss(data(&q1), data(&q2), y) + penalty
+        }
+        (Some(_), None) => return Err(CriticError::Invalid { what: "the conservative penalty needs the batch's uniform actions".into() }),
+    };
+    let (iql, q) = adam.step(iql, loss)?;
 
     Ok((iql.update_target(config.target_rate), IqlLosses { value, q }))
 }
@@ -161,11 +211,27 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
     let discount = config.discount as f32;
     let y: Vec<f32> = rewards.iter().zip(&dones).zip(v_next.output()).map(|((r, d), v)| r + ((-d + 1.0) * v) * discount).collect();
     let online = iql.online_q().networks().map(HostMlp::of);
-    let [q1, q2] = [0, 1].map(|i| online[i].forward(state_actions.clone(), rows));
-    let loss = td_loss(on_inner(q1.output()), on_inner(q2.output()), on_inner(&y)).into_scalar::<f64>();
+    let (input, uniform_rows) = match (&config.conservative, batch.uniform_inputs) {
+        (None, _) => (state_actions, 0),
+        (Some(c), Some(uniform)) => ([state_actions, host(uniform)].concat(), rows * c.actions),
+        (Some(_), None) => return Err(CriticError::Invalid { what: "the conservative penalty needs the batch's uniform actions".into() }),
+    };
+    let [q1, q2] = [0, 1].map(|i| online[i].forward(input.clone(), rows + uniform_rows));
+    let data = |q: &[f32]| q[..rows].to_vec();
+    let mut loss = td_loss(on_inner(&data(q1.output())), on_inner(&data(q2.output())), on_inner(&y)).into_scalar::<f64>();
     let mut grads = GradientsParams::new();
     for (net, q) in online.iter().zip([&q1, &q2]) {
-        net.gradients(q, td_loss_gradient(q.output(), &y), &mut grads);
+        let mut grad = td_loss_gradient(&data(q.output()), &y);
+        if let Some(c) = &config.conservative {
+            let (n, at_uniform) = (c.actions, &q.output()[rows..]);
+            let shape = |v: &[f32]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [rows, n]), &inner);
+            loss += 0.5 * c.weight * conservative_penalty(shape(at_uniform), on_inner(&data(q.output()))).into_scalar::<f64>();
+            let (grad_uniform, grad_data) = conservative_penalty_gradient(at_uniform, n);
+            let scale = (0.5 * c.weight) as f32;
+            grad.iter_mut().for_each(|g| *g += scale * grad_data);
+            grad.extend(grad_uniform.iter().map(|g| scale * g));
+        }
+        net.gradients(q, grad, &mut grads);
     }
     let (iql, q) = adam.apply(iql, grads, loss)?;
 
@@ -178,6 +244,7 @@ mod tests {
     use crate::IqlNetConfig;
     use burn::module::{Module, ModuleVisitor, Param};
     use eda_models::standard_normal;
+    use rand::Rng;
 
     fn bits(iql: &Iql) -> Vec<u32> {
         struct Collect(Vec<u32>);
@@ -200,6 +267,7 @@ mod tests {
             rewards: standard_normal(rows, 1, &mut rng, device).squeeze_dim(1),
             next_states: standard_normal(rows, net.state_dim, &mut rng, device),
             dones: Tensor::from_data(TensorData::new(dones, [rows]), device),
+            uniform_inputs: None,
         }
     }
 
@@ -248,5 +316,78 @@ mod tests {
         let worst = values(&host).iter().zip(values(&graph)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
         assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps");
         assert_ne!(bits(&host), bits(&start), "the steps moved the weights");
+    }
+
+    /// With the conservative penalty, the hand-written Q step (one pass over the data's and the
+    /// uniform actions' rows, the penalty's gradient written out) matches burn autodiff's step
+    /// through [`conservative_penalty`] to float rounding, with and without LayerNorm; and the
+    /// penalty changes the step.
+    #[test]
+    fn the_host_step_with_the_conservative_penalty_is_the_autodiff_step_to_rounding() {
+        let device = Device::flex().autodiff();
+        for layer_norm in [false, true] {
+            let net = IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40], layer_norm };
+            let start = Iql::new(net.clone(), 3, &device).unwrap();
+            let config = IqlConfig { conservative: Some(ConservativePenalty { weight: 2.0, actions: 3 }), ..IqlConfig::default() };
+            let with_uniform = |step: u64| {
+                let mut b = batch(37, &net, step, &device);
+                let mut rng = ChaCha8Rng::seed_from_u64(100 + step);
+                b.uniform_inputs = Some(standard_normal(37 * 3, 7, &mut rng, &device).clamp(-1.0, 1.0));
+                b
+            };
+            let (mut host, mut graph) = (start.clone(), start.clone());
+            let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
+            for step in 0..4 {
+                let (h, host_losses) = host_update(host, &mut host_adam, with_uniform(step), &config).unwrap();
+                let (g, graph_losses) = graph_update(graph, &mut graph_adam, with_uniform(step), &config).unwrap();
+                for (a, b) in [(host_losses.value, graph_losses.value), (host_losses.q, graph_losses.q)] {
+                    assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "losses at step {step}: {host_losses:?} against {graph_losses:?}");
+                }
+                (host, graph) = (h, g);
+            }
+            let values = |iql: &Iql| bits(iql).into_iter().map(f32::from_bits).collect::<Vec<_>>();
+            let worst = values(&host).iter().zip(values(&graph)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+            assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps (LayerNorm {layer_norm})");
+            let plain = (0..4).fold(start.clone(), |iql, step| host_update(iql, &mut Adam::new(3e-3), batch(37, &net, step, &device), &IqlConfig::default()).unwrap().0);
+            let moved = values(&plain).iter().zip(values(&host)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+            assert!(moved > 1e-4, "the penalty changed the weights by only {moved:.2e}");
+        }
+    }
+
+    /// One state, whose dataset actions all lie near a = -0.5 with reward 1: the data say
+    /// nothing about a = +0.8. Without the penalty Q there is the network's extrapolation;
+    /// with it Q must fall below Q at the data's actions, by more than without it.
+    #[test]
+    fn the_conservative_penalty_lowers_q_away_from_the_data() {
+        use eda_data::{TransitionColumns, TransitionsMeta};
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut c = TransitionColumns::default();
+        for i in 0..512 {
+            c.observations.push(1.0);
+            c.actions.push(-0.5 + rng.random_range(-0.05f32..0.05));
+            c.rewards.push(1.0);
+            c.next_observations.push(1.0);
+            c.terminals.push(true);
+            c.timeouts.push(false);
+            c.episode_ids.push(i);
+        }
+        let meta = TransitionsMeta { environment: "bandit".into(), source: "test".into(), seed: 0, observation_dim: 1, action_dim: 1 };
+        let data = Transitions::new(meta, c, "bandit").unwrap();
+        let device = Device::flex().autodiff();
+        let net = IqlNetConfig { state_dim: 1, action_dim: 1, hidden: vec![32, 32], layer_norm: false };
+        let gap = |conservative: Option<ConservativePenalty>| {
+            let config = IqlConfig { learning_rate: 3e-3, batch_size: 64, steps: 400, conservative, ..IqlConfig::default() };
+            let iql = train_iql(Iql::new(net.clone(), 1, &device).unwrap(), &data, &config, 0, &device, None, |_, _| {}).unwrap();
+            let q = iql.online_q().min(Tensor::from_data(TensorData::new(vec![1.0f32, 1.0], [2, 1]), &device), Tensor::from_data(TensorData::new(vec![-0.5f32, 0.8], [2, 1]), &device));
+            let q: Vec<f32> = q.into_data().iter::<f32>().collect();
+            (q[0], q[0] - q[1])
+        };
+        let (q_data, plain_gap) = gap(None);
+        let (q_data_conservative, conservative_gap) = gap(Some(ConservativePenalty { weight: 1.0, actions: 4 }));
+        assert!((q_data - 1.0).abs() < 0.1, "IQL fits the data's Q = 1: {q_data}");
+        assert!(conservative_gap > 0.5 && conservative_gap > plain_gap + 0.3, "Q(data) - Q(0.8): {conservative_gap} with the penalty, {plain_gap} without");
+        // At the fixed point the TD pull (q - y) / B meets the penalty's push w / (2 B) at the
+        // data's actions, so Q there may rise by up to w / 2 = 0.5 and no further.
+        assert!((-0.1..0.6).contains(&(q_data_conservative - 1.0)), "Q at the data's actions with the penalty: {q_data_conservative}");
     }
 }

@@ -37,5 +37,5 @@ pub use host_critic::HostCritic;
 pub use idql::{draw_weighted, expectile_weights, idql_actions, IdqlSelection};
 pub use iql::{Iql, IqlNetConfig};
 pub use iql_loss::{expectile_loss, td_loss};
-pub use iql_training::{train_iql, IqlConfig, IqlLosses};
+pub use iql_training::{train_iql, ConservativePenalty, IqlConfig, IqlLosses};
 pub use eda_models::{soft_update, TwinQ};

@@ -2,6 +2,7 @@
 
 use burn::tensor::{Device, Tensor, TensorData};
 use eda_data::{gather_rows, Transitions};
+use rand::Rng;
 
 /// Row-major `s, a, r, s', d` with `d = 1` only for terminal steps: a time-limit cut
 /// (`timeout`) still bootstraps from `s'`, because the state after it is not terminal.
@@ -30,6 +31,9 @@ pub(crate) struct TransitionBatch {
     pub(crate) rewards: Tensor<1>,
     pub(crate) next_states: Tensor<2>,
     pub(crate) dones: Tensor<1>,
+    /// `[B x N, |S| + |A|]`: each state N times with an action uniform in the box, for the
+    /// conservative penalty (none without it).
+    pub(crate) uniform_inputs: Option<Tensor<2>>,
 }
 
 impl TransitionTable {
@@ -62,6 +66,22 @@ impl TransitionTable {
             rewards: vector(&self.rewards),
             next_states: matrix(&self.next_states, self.state_dim),
             dones: vector(&self.dones),
+            uniform_inputs: None,
         }
+    }
+
+    /// The rows' states, each `n` times in a row, each with its own action uniform in
+    /// `[-1, 1]^|A|`: the conservative penalty's inputs.
+    pub(crate) fn uniform_inputs(&self, rows: &[usize], n: usize, rng: &mut impl Rng, device: &Device) -> Tensor<2> {
+        let width = self.state_dim + self.action_dim;
+        let mut values = Vec::with_capacity(rows.len() * n * width);
+        for &row in rows {
+            let state = &self.states[row * self.state_dim..(row + 1) * self.state_dim];
+            for _ in 0..n {
+                values.extend_from_slice(state);
+                values.extend((0..self.action_dim).map(|_| rng.random_range(-1.0f32..1.0)));
+            }
+        }
+        Tensor::<2>::from_data(TensorData::new(values, [rows.len() * n, width]), device)
     }
 }

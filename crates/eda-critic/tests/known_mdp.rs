@@ -84,7 +84,7 @@ fn chain_data() -> Transitions {
 }
 
 fn config(expectile: f64, steps: usize) -> IqlConfig {
-    IqlConfig { expectile, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps, reward_scale: 1.0 }
+    IqlConfig { expectile, discount: GAMMA, target_rate: 0.01, learning_rate: 1e-3, batch_size: 256, steps, reward_scale: 1.0, conservative: None }
 }
 
 fn net(states: usize, layer_norm: bool) -> IqlNetConfig {
