@@ -2,8 +2,9 @@
 //!
 //! Implicit Q-learning critics for offline RL (METHOD.md, M5 and M6): twin Q networks, a value
 //! network fitted by expectile regression against the target Q, target networks that follow
-//! the online ones by an exponential moving average, and the [`Critic`] trait the alignment set
-//! and best-of-N selection use. Also the IQL policy-extraction baseline, advantage-weighted
+//! the online ones by an exponential moving average, optionally CQL's conservative penalty in
+//! the Q step ([`ConservativePenalty`]), and the [`Critic`] trait the alignment set and
+//! best-of-N selection use. Also the IQL policy-extraction baseline, advantage-weighted
 //! regression (AWR) of a deterministic policy, and IDQL's: N diffusion candidates resampled
 //! with the expectile weights the critic implies; and Diffusion-QL's: a 5-step diffusion
 //! policy trained with its denoising loss plus the critic's Q through the chain.
@@ -36,6 +37,6 @@ pub use error::CriticError;
 pub use host_critic::HostCritic;
 pub use idql::{draw_weighted, expectile_weights, idql_actions, IdqlSelection};
 pub use iql::{Iql, IqlNetConfig};
-pub use iql_loss::{expectile_loss, td_loss};
+pub use iql_loss::{conservative_penalty, expectile_loss, td_loss};
 pub use iql_training::{train_iql, ConservativePenalty, IqlConfig, IqlLosses};
 pub use eda_models::{soft_update, TwinQ};
