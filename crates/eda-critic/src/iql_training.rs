@@ -150,6 +150,16 @@ pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: 
     }
 }
 
+/// The conservative penalty and the batch's uniform inputs it is computed on, when the config
+/// asks for it.
+fn penalty_inputs(config: &IqlConfig, uniform_inputs: Option<Tensor<2>>) -> Result<Option<(&ConservativePenalty, Tensor<2>)>, CriticError> {
+    match (&config.conservative, uniform_inputs) {
+        (None, _) => Ok(None),
+        (Some(c), Some(uniform)) => Ok(Some((c, uniform))),
+        (Some(_), None) => Err(CriticError::Invalid { what: "the conservative penalty needs the batch's uniform actions".into() }),
+    }
+}
+
 /// One IQL step through burn's autodiff.
 pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
     // (M5) V toward the tau-expectile of the target Q.
@@ -159,14 +169,14 @@ pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, co
     // (M6) both Q toward r + gamma (1 - d) V(s'), with V just updated and held fixed.
     let v_next = iql.value(batch.next_states).detach();
     let y = batch.rewards + (batch.dones.neg() + 1.0) * v_next * config.discount;
-    let loss = match (&config.conservative, batch.uniform_inputs) {
-        (None, _) => {
+    let loss = match penalty_inputs(config, batch.uniform_inputs)? {
+        None => {
             let (q1, q2) = iql.online_q().both(batch.states, batch.actions);
             td_loss(q1, q2, y)
         }
         // The same, plus CQL's penalty, from one pass per network over the data's rows and
         // then the uniform actions' (B x N rows, each state's N together).
-        (Some(c), Some(uniform)) => {
+        Some((c, uniform)) => {
             let rows = y.dims()[0];
             let input = Tensor::cat(vec![Tensor::cat(vec![batch.states, batch.actions], 1), uniform], 0);
             let [q1, q2] = iql.online_q().networks().map(|q| q.forward(input.clone()).squeeze_dim::<1>(1));
@@ -175,7 +185,6 @@ pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, co
             let penalty = (conservative_penalty(at_uniform(&q1), data(&q1)) + conservative_penalty(at_uniform(&q2), data(&q2))) * (0.5 * c.weight);
             td_loss(data(&q1), data(&q2), y) + penalty
         }
-        (Some(_), None) => return Err(CriticError::Invalid { what: "the conservative penalty needs the batch's uniform actions".into() }),
     };
     let (iql, q) = adam.step(iql, loss)?;
 
@@ -211,21 +220,21 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
     let discount = config.discount as f32;
     let y: Vec<f32> = rewards.iter().zip(&dones).zip(v_next.output()).map(|((r, d), v)| r + ((-d + 1.0) * v) * discount).collect();
     let online = iql.online_q().networks().map(HostMlp::of);
-    let (input, uniform_rows) = match (&config.conservative, batch.uniform_inputs) {
-        (None, _) => (state_actions, 0),
-        (Some(c), Some(uniform)) => ([state_actions, host(uniform)].concat(), rows * c.actions),
-        (Some(_), None) => return Err(CriticError::Invalid { what: "the conservative penalty needs the batch's uniform actions".into() }),
+    let penalty = penalty_inputs(config, batch.uniform_inputs)?;
+    let (input, uniform_rows) = match &penalty {
+        None => (state_actions, 0),
+        Some((c, uniform)) => ([state_actions, host(uniform.clone())].concat(), rows * c.actions),
     };
     let [q1, q2] = [0, 1].map(|i| online[i].forward(input.clone(), rows + uniform_rows));
-    let data = |q: &[f32]| q[..rows].to_vec();
-    let mut loss = td_loss(on_inner(&data(q1.output())), on_inner(&data(q2.output())), on_inner(&y)).into_scalar::<f64>();
+    let mut loss = td_loss(on_inner(&q1.output()[..rows]), on_inner(&q2.output()[..rows]), on_inner(&y)).into_scalar::<f64>();
     let mut grads = GradientsParams::new();
     for (net, q) in online.iter().zip([&q1, &q2]) {
-        let mut grad = td_loss_gradient(&data(q.output()), &y);
-        if let Some(c) = &config.conservative {
-            let (n, at_uniform) = (c.actions, &q.output()[rows..]);
+        let (at_data, at_uniform) = q.output().split_at(rows);
+        let mut grad = td_loss_gradient(at_data, &y);
+        if let Some((c, _)) = &penalty {
+            let n = c.actions;
             let shape = |v: &[f32]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [rows, n]), &inner);
-            loss += 0.5 * c.weight * conservative_penalty(shape(at_uniform), on_inner(&data(q.output()))).into_scalar::<f64>();
+            loss += 0.5 * c.weight * conservative_penalty(shape(at_uniform), on_inner(at_data)).into_scalar::<f64>();
             let (grad_uniform, grad_data) = conservative_penalty_gradient(at_uniform, n);
             let scale = (0.5 * c.weight) as f32;
             grad.iter_mut().for_each(|g| *g += scale * grad_data);
@@ -293,6 +302,33 @@ mod tests {
         }
     }
 
+    fn values(iql: &Iql) -> Vec<f32> {
+        bits(iql).into_iter().map(f32::from_bits).collect()
+    }
+
+    fn largest_difference(a: &Iql, b: &Iql) -> f32 {
+        values(a).iter().zip(values(b)).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()))
+    }
+
+    /// Four host steps and four autodiff steps from `start` on `batch(step)`: asserts the same
+    /// losses and weights within 1e-5, and returns the host's weights.
+    fn host_step_is_the_autodiff_step_to_rounding(start: &Iql, config: &IqlConfig, batch: impl Fn(u64) -> TransitionBatch) -> Iql {
+        let (mut host, mut graph) = (start.clone(), start.clone());
+        let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
+        for step in 0..4 {
+            let (h, host_losses) = host_update(host, &mut host_adam, batch(step), config).unwrap();
+            let (g, graph_losses) = graph_update(graph, &mut graph_adam, batch(step), config).unwrap();
+            for (a, b) in [(host_losses.value, graph_losses.value), (host_losses.q, graph_losses.q)] {
+                assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "losses at step {step}: {host_losses:?} against {graph_losses:?}");
+            }
+            (host, graph) = (h, g);
+        }
+        let worst = largest_difference(&host, &graph);
+        assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps");
+        assert_ne!(bits(&host), bits(start), "the steps moved the weights");
+        host
+    }
+
     /// With LayerNorm in the Q networks the host step sums LayerNorm's statistics in another
     /// order than burn, so it matches the autodiff step to float rounding: the same losses and
     /// weights within 1e-5 after four steps.
@@ -301,21 +337,7 @@ mod tests {
         let device = Device::flex().autodiff();
         let net = IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40], layer_norm: true };
         let start = Iql::new(net.clone(), 3, &device).unwrap();
-        let config = IqlConfig::default();
-        let (mut host, mut graph) = (start.clone(), start.clone());
-        let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
-        for step in 0..4 {
-            let (h, host_losses) = host_update(host, &mut host_adam, batch(37, &net, step, &device), &config).unwrap();
-            let (g, graph_losses) = graph_update(graph, &mut graph_adam, batch(37, &net, step, &device), &config).unwrap();
-            for (a, b) in [(host_losses.value, graph_losses.value), (host_losses.q, graph_losses.q)] {
-                assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "losses at step {step}: {host_losses:?} against {graph_losses:?}");
-            }
-            (host, graph) = (h, g);
-        }
-        let values = |iql: &Iql| bits(iql).into_iter().map(f32::from_bits).collect::<Vec<_>>();
-        let worst = values(&host).iter().zip(values(&graph)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-        assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps");
-        assert_ne!(bits(&host), bits(&start), "the steps moved the weights");
+        host_step_is_the_autodiff_step_to_rounding(&start, &IqlConfig::default(), |step| batch(37, &net, step, &device));
     }
 
     /// With the conservative penalty, the hand-written Q step (one pass over the data's and the
@@ -335,22 +357,12 @@ mod tests {
                 b.uniform_inputs = Some(standard_normal(37 * 3, 7, &mut rng, &device).clamp(-1.0, 1.0));
                 b
             };
-            let (mut host, mut graph) = (start.clone(), start.clone());
-            let (mut host_adam, mut graph_adam) = (Adam::new(3e-3), Adam::new(3e-3));
-            for step in 0..4 {
-                let (h, host_losses) = host_update(host, &mut host_adam, with_uniform(step), &config).unwrap();
-                let (g, graph_losses) = graph_update(graph, &mut graph_adam, with_uniform(step), &config).unwrap();
-                for (a, b) in [(host_losses.value, graph_losses.value), (host_losses.q, graph_losses.q)] {
-                    assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "losses at step {step}: {host_losses:?} against {graph_losses:?}");
-                }
-                (host, graph) = (h, g);
-            }
-            let values = |iql: &Iql| bits(iql).into_iter().map(f32::from_bits).collect::<Vec<_>>();
-            let worst = values(&host).iter().zip(values(&graph)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-            assert!(worst <= 1e-5, "weights differ by up to {worst:.2e} after four steps (LayerNorm {layer_norm})");
-            let plain = (0..4).fold(start.clone(), |iql, step| host_update(iql, &mut Adam::new(3e-3), batch(37, &net, step, &device), &IqlConfig::default()).unwrap().0);
-            let moved = values(&plain).iter().zip(values(&host)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-            assert!(moved > 1e-4, "the penalty changed the weights by only {moved:.2e}");
+            let host = host_step_is_the_autodiff_step_to_rounding(&start, &config, with_uniform);
+            // The same four steps without the penalty, with one Adam as above.
+            let mut adam = Adam::new(3e-3);
+            let plain = (0..4).fold(start.clone(), |iql, step| host_update(iql, &mut adam, batch(37, &net, step, &device), &IqlConfig::default()).unwrap().0);
+            let moved = largest_difference(&plain, &host);
+            assert!(moved > 1e-4, "the penalty changed the weights by only {moved:.2e} (LayerNorm {layer_norm})");
         }
     }
 
