@@ -342,6 +342,11 @@ pub struct LocomotionConfig {
     /// `remove_critic_lean` the EDA methods' labels stay lean-free; only the pick changes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_of_lean: Option<BestOfLean>,
+    /// Diagnostic: best-of-N picks the candidate its own model finds likeliest, the highest
+    /// energy `f(a, s, t_end)` (`log` of its density up to a per-state constant, (M3)), instead
+    /// of the highest Q; the critic is not asked (default: off). A mode pick without a critic.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub best_of_likelihood: bool,
     /// The critic's Q, where best-of-N and the EDA methods use it (the pick among candidates,
     /// the alignment's labels), minus `w . a`: its lean shared by every state, fitted offline
     /// on the alignment set (`critic_lean.rs`; default: off).
@@ -396,6 +401,7 @@ impl Default for LocomotionConfig {
             eval_noise: 0,
             best_of: 4,
             best_of_lean: None,
+            best_of_likelihood: false,
             remove_critic_lean: false,
             critic_layer_norm: false,
             idql: IdqlConfig::default(),
@@ -442,6 +448,14 @@ impl LocomotionConfig {
             }
             if self.best_of < 2 {
                 return fail("best_of_lean", "picks among best_of candidates: set best_of to at least 2".into());
+            }
+        }
+        if self.best_of_likelihood {
+            if self.best_of_lean.is_some() {
+                return fail("best_of_likelihood", "best_of_lean also replaces the critic's pick: set one of them".into());
+            }
+            if self.best_of < 2 {
+                return fail("best_of_likelihood", "picks among best_of candidates: set best_of to at least 2".into());
             }
         }
         if self.remove_critic_lean && self.shuffled_labels {

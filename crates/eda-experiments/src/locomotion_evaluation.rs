@@ -127,7 +127,7 @@ impl LocomotionStages<'_> {
             }
             _ => {
                 let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;
-                let pick = self.best_of_pick(c, keys).map_err(|e| fail(&e))?;
+                let pick = self.best_of_pick(c, keys, &model).map_err(|e| fail(&e))?;
                 if let BestOfPick::QWithoutLean(_, lean) = &pick {
                     log.line(format!("[{}] {method}: picks by Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
                 }
@@ -157,12 +157,15 @@ impl LocomotionStages<'_> {
 }
 
 impl LocomotionStages<'_> {
-    /// How best-of-n and the EDA methods pick among their candidates under `c`.
-    pub(crate) fn best_of_pick(&self, c: &LocomotionConfig, keys: &Keys) -> Result<BestOfPick, String> {
-        let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
+    /// How best-of-n and the EDA methods pick among the candidates of `model` under `c`.
+    pub(crate) fn best_of_pick(&self, c: &LocomotionConfig, keys: &Keys, model: &Bdm) -> Result<BestOfPick, String> {
         if let Some(lean) = c.best_of_lean {
             return Ok(BestOfPick::Coordinate(lean));
         }
+        if c.best_of_likelihood {
+            return Ok(BestOfPick::Likelihood(model.clone(), c.sampler.t_end));
+        }
+        let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
         if !c.remove_critic_lean {
             return Ok(BestOfPick::Q(critic));
         }
@@ -226,6 +229,9 @@ pub(crate) enum BestOfPick {
     Coordinate(BestOfLean),
     /// Diagnostic: the highest `Q - w . a`, the critic without its shared lean.
     QWithoutLean(Iql, SharedLean),
+    /// Diagnostic: the highest energy `f(a, s, t)` of this BDM (the acting one) at the given
+    /// small `t`, its likeliest candidate; the critic is not asked.
+    Likelihood(Bdm, f64),
 }
 
 /// Best-of-N from a diffusion policy, picked as `pick` says.
@@ -259,6 +265,7 @@ pub(crate) fn best_of_n(
                 BestOfPick::Q(critic) => q(critic),
                 BestOfPick::Coordinate(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
                 BestOfPick::QWithoutLean(critic, lean) => lean.remove(&q(critic), actions),
+                BestOfPick::Likelihood(bdm, t) => likeliest_scores(bdm, s, actions, *t, device),
             }
         },
         rng,
@@ -269,6 +276,16 @@ pub(crate) fn best_of_n(
         Some(e) => Err(e),
         None => Ok(actions),
     }
+}
+
+/// Each candidate's energy `f(a, s, t)` under `bdm`, one per row of `actions` (`states`
+/// repeated to match).
+fn likeliest_scores(bdm: &Bdm, states: Option<&[f32]>, actions: &[f32], t: f64, device: &Device) -> Vec<f32> {
+    let rows = actions.len() / bdm.action_dim();
+    let tensor = |values: &[f32], width: usize| Tensor::<2>::from_data(TensorData::new(values.to_vec(), [rows, width]), device);
+    let states = states.map(|s| tensor(s, s.len() / rows));
+    let energy = bdm.energy(tensor(actions, bdm.action_dim()), states, Tensor::full([rows, 1], t as f32, device));
+    energy.into_data().iter::<f32>().collect()
 }
 
 #[cfg(test)]
@@ -282,7 +299,7 @@ mod tests {
     /// smallest (sign -1) value of the leaned coordinate: the candidates are redrawn from the
     /// same seed, which gives the same samples.
     #[test]
-    fn the_picks_follow_the_lean_and_its_removal() {
+    fn the_picks_follow_the_lean_its_removal_and_the_likelihood() {
         let device = Device::flex();
         let (s, a, n, rows) = (3, 2, 4, 5);
         let net = NetConfig { state_dim: s, action_dim: a, action_width: 8, state_width: 8, hidden: 48, blocks: 1, ..NetConfig::toy() };
@@ -307,5 +324,22 @@ mod tests {
         let no_lean = |slope: Vec<f64>| BestOfPick::QWithoutLean(critic.clone(), SharedLean { slope, explained: 0.0 });
         assert_eq!(by(&no_lean(vec![0.0, 0.0])), by(&BestOfPick::Q(critic.clone())));
         assert_eq!(by(&no_lean(vec![0.0, -1e6])), by(&BestOfPick::Coordinate(BestOfLean { dimension: 1, sign: 1.0 })));
+        // The likelihood pick is each state's candidate of highest energy at t, each candidate's
+        // energy computed here alone with its own state.
+        let t = 1e-3;
+        let picked = by(&BestOfPick::Likelihood(model.clone(), t));
+        let all_states: Vec<f32> = states().into_data().iter::<f32>().collect();
+        for (i, (state, pick)) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)).enumerate() {
+            let energies: Vec<f32> = state
+                .chunks_exact(a)
+                .map(|x| {
+                    let one = |v: &[f32]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [1, v.len()]), &device);
+                    model.energy(one(x), Some(one(&all_states[i * s..(i + 1) * s])), Tensor::full([1, 1], t as f32, &device)).into_scalar()
+                })
+                .collect();
+            let best = (0..n).max_by(|&j, &k| energies[j].total_cmp(&energies[k])).unwrap();
+            assert!(energies.iter().filter(|&&e| e == energies[best]).count() == 1, "state {i}: a tie would make the pick ambiguous");
+            assert_eq!(pick, &state[best * a..(best + 1) * a], "state {i}, energies {energies:?}");
+        }
     }
 }

@@ -151,6 +151,7 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
         c.best_of,
         match c.best_of_lean {
             Some(lean) => format!("the {} action coordinate {} (no critic)", if lean.sign > 0.0 { "largest" } else { "smallest" }, lean.dimension),
+            None if c.best_of_likelihood => "the acting model's likeliest (no critic)".to_string(),
             None if c.remove_critic_lean => "Q minus its lean shared by every state".to_string(),
             None => "Q".to_string(),
         },
