@@ -206,6 +206,18 @@ pub struct BestOfLean {
     pub sign: f64,
 }
 
+/// Diagnostic: how best-of-N picks among a state's candidates without the critic, to tell a
+/// critic's gain from what any pick toward the behavior's mode would give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CriticFreePick {
+    /// The candidate the acting model finds likeliest: the highest energy `f(a, s, t_end)`,
+    /// its log-density up to a per-state constant ((M3) and its optimum).
+    Likelihood,
+    /// The candidate nearest (Euclidean) the mean of its state's candidates.
+    Central,
+}
+
 impl Default for BestOfLean {
     fn default() -> Self {
         Self { dimension: 0, sign: 1.0 }
@@ -342,11 +354,10 @@ pub struct LocomotionConfig {
     /// `remove_critic_lean` the EDA methods' labels stay lean-free; only the pick changes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_of_lean: Option<BestOfLean>,
-    /// Diagnostic: best-of-N picks the candidate its own model finds likeliest, the highest
-    /// energy `f(a, s, t_end)` (`log` of its density up to a per-state constant, (M3)), instead
-    /// of the highest Q; the critic is not asked (default: off). A mode pick without a critic.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
-    pub best_of_likelihood: bool,
+    /// Diagnostic: best-of-N picks without the critic, as the variant says, instead of by Q
+    /// (default: off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_of_without_critic: Option<CriticFreePick>,
     /// The critic's Q, where best-of-N and the EDA methods use it (the pick among candidates,
     /// the alignment's labels), minus `w . a`: its lean shared by every state, fitted offline
     /// on the alignment set (`critic_lean.rs`; default: off).
@@ -401,7 +412,7 @@ impl Default for LocomotionConfig {
             eval_noise: 0,
             best_of: 4,
             best_of_lean: None,
-            best_of_likelihood: false,
+            best_of_without_critic: None,
             remove_critic_lean: false,
             critic_layer_norm: false,
             idql: IdqlConfig::default(),
@@ -450,12 +461,12 @@ impl LocomotionConfig {
                 return fail("best_of_lean", "picks among best_of candidates: set best_of to at least 2".into());
             }
         }
-        if self.best_of_likelihood {
+        if self.best_of_without_critic.is_some() {
             if self.best_of_lean.is_some() {
-                return fail("best_of_likelihood", "best_of_lean also replaces the critic's pick: set one of them".into());
+                return fail("best_of_without_critic", "best_of_lean also replaces the critic's pick: set one of them".into());
             }
             if self.best_of < 2 {
-                return fail("best_of_likelihood", "picks among best_of candidates: set best_of to at least 2".into());
+                return fail("best_of_without_critic", "picks among best_of candidates: set best_of to at least 2".into());
             }
         }
         if self.remove_critic_lean && self.shuffled_labels {

@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::artifact_cache::{write_json, write_seconds};
 use crate::critic_lean::{shared_lean, SharedLean};
-use crate::locomotion_config::{BestOfLean, IdqlModel, LocomotionConfig, Method, Perturbation};
+use crate::locomotion_config::{BestOfLean, CriticFreePick, IdqlModel, LocomotionConfig, Method, Perturbation};
 use crate::locomotion_keys::{stage_seed, Keys};
 use crate::locomotion_plan::Job;
 use crate::locomotion_record::MethodResult;
@@ -162,8 +162,10 @@ impl LocomotionStages<'_> {
         if let Some(lean) = c.best_of_lean {
             return Ok(BestOfPick::Coordinate(lean));
         }
-        if c.best_of_likelihood {
-            return Ok(BestOfPick::Likelihood(model.clone(), c.sampler.t_end));
+        match c.best_of_without_critic {
+            Some(CriticFreePick::Likelihood) => return Ok(BestOfPick::Likelihood(model.clone(), c.sampler.t_end)),
+            Some(CriticFreePick::Central) => return Ok(BestOfPick::Central(c.best_of)),
+            None => {}
         }
         let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
         if !c.remove_critic_lean {
@@ -232,6 +234,8 @@ pub(crate) enum BestOfPick {
     /// Diagnostic: the highest energy `f(a, s, t)` of this BDM (the acting one) at the given
     /// small `t`, its likeliest candidate; the critic is not asked.
     Likelihood(Bdm, f64),
+    /// Diagnostic: of each state's `n` candidates, the one nearest their mean.
+    Central(usize),
 }
 
 /// Best-of-N from a diffusion policy, picked as `pick` says.
@@ -266,6 +270,7 @@ pub(crate) fn best_of_n(
                 BestOfPick::Coordinate(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
                 BestOfPick::QWithoutLean(critic, lean) => lean.remove(&q(critic), actions),
                 BestOfPick::Likelihood(bdm, t) => likeliest_scores(bdm, s, actions, *t, device),
+                BestOfPick::Central(n) => central_scores(actions, *n, a),
             }
         },
         rng,
@@ -286,6 +291,18 @@ fn likeliest_scores(bdm: &Bdm, states: Option<&[f32]>, actions: &[f32], t: f64, 
     let states = states.map(|s| tensor(s, s.len() / rows));
     let energy = bdm.energy(tensor(actions, bdm.action_dim()), states, Tensor::full([rows, 1], t as f32, device));
     energy.into_data().iter::<f32>().collect()
+}
+
+/// Minus each candidate's squared distance to the mean of its state's `n` candidates (rows of
+/// `actions` in groups of `n`, `a` coordinates each).
+fn central_scores(actions: &[f32], n: usize, a: usize) -> Vec<f32> {
+    actions
+        .chunks_exact(n * a)
+        .flat_map(|state| {
+            let mean: Vec<f32> = (0..a).map(|j| state.chunks_exact(a).map(|x| x[j]).sum::<f32>() / n as f32).collect();
+            state.chunks_exact(a).map(move |x| -x.iter().zip(&mean).map(|(v, m)| (v - m).powi(2)).sum::<f32>())
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -341,5 +358,16 @@ mod tests {
             assert!(energies.iter().filter(|&&e| e == energies[best]).count() == 1, "state {i}: a tie would make the pick ambiguous");
             assert_eq!(pick, &state[best * a..(best + 1) * a], "state {i}, energies {energies:?}");
         }
+        // The central pick is the candidate nearest the others' mean: no other candidate is
+        // nearer it, and (with n = 4 draws) it is not always the first.
+        let picked = by(&BestOfPick::Central(n));
+        let mut first = 0;
+        for (state, pick) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)) {
+            let mean: Vec<f32> = (0..a).map(|j| state.chunks_exact(a).map(|x| x[j]).sum::<f32>() / n as f32).collect();
+            let distance = |x: &[f32]| x.iter().zip(&mean).map(|(v, m)| (v - m).powi(2)).sum::<f32>();
+            assert!(state.chunks_exact(a).all(|x| distance(pick) <= distance(x)), "{pick:?} among {state:?}");
+            first += usize::from(pick == &state[..a]);
+        }
+        assert!(first < rows, "the central pick was always the first candidate");
     }
 }

@@ -87,8 +87,8 @@ impl Keys {
                     // The lean replaces the critic's pick in best-of-n and the EDA methods (not
                     // Diffusion-QL's own pick): their own key, only when set.
                     _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_lean.is_some() => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_lean)),
-                    // The likelihood pick asks no critic: its own key, only when set.
-                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_likelihood => stage_key("eval", &(m, model, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, "likelihood")),
+                    // A critic-free pick asks no critic: its own key, only when set.
+                    _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.best_of_without_critic.is_some() => stage_key("eval", &(m, model, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, c.best_of_without_critic)),
                     // Without the lean, a pick among several candidates also reads the
                     // alignment set the lean is fitted on.
                     _ if (m == Method::BestOfN || m.alignment_loss().is_some()) && c.remove_critic_lean && best_of > 1 => stage_key("eval", &(m, model, critic_key, &c.sampler, c.episodes, best_of, c.seed, c.perturbation, "remove-lean", &set)),

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::artifact_cache::{read_json, write_atomic, write_json};
 use crate::committed_records::{committed_path, CommittedRecord};
 use crate::figures::{write_panels, Panel, Series};
-use crate::locomotion_config::{LocomotionConfig, Method, Perturbation};
+use crate::locomotion_config::{CriticFreePick, LocomotionConfig, Method, Perturbation};
 use crate::locomotion_runner::{LocomotionRecord, MethodResult};
 use crate::results_store::{mean_std, mean_std_cell, swept_sort_key, value_sort_key};
 use crate::sweep::{swept_label, value_text};
@@ -151,7 +151,8 @@ fn budget_line(c: &LocomotionConfig, records: &[LocomotionRecord]) -> String {
         c.best_of,
         match c.best_of_lean {
             Some(lean) => format!("the {} action coordinate {} (no critic)", if lean.sign > 0.0 { "largest" } else { "smallest" }, lean.dimension),
-            None if c.best_of_likelihood => "the acting model's likeliest (no critic)".to_string(),
+            None if c.best_of_without_critic == Some(CriticFreePick::Likelihood) => "the acting model's likeliest (no critic)".to_string(),
+            None if c.best_of_without_critic == Some(CriticFreePick::Central) => "the candidate nearest their mean (no critic)".to_string(),
             None if c.remove_critic_lean => "Q minus its lean shared by every state".to_string(),
             None => "Q".to_string(),
         },

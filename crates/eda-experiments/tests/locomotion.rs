@@ -222,7 +222,8 @@ fn a_bad_locomotion_field_is_named_and_nothing_is_written() {
         (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_lean: {dimension: 1, sign: 0.5}"), "locomotion.best_of_lean.sign"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_lean: {dimen: 1}"), "locomotion.best_of_lean"),
         (CONFIG.replace("episodes: 2", "episodes: 2\n  remove_critic_lean: 1"), "locomotion.remove_critic_lean"),
-        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_likelihood: true\n  best_of_lean: {dimension: 1}"), "locomotion.best_of_likelihood"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_without_critic: likelihood\n  best_of_lean: {dimension: 1}"), "locomotion.best_of_without_critic"),
+        (CONFIG.replace("episodes: 2", "episodes: 2\n  best_of_without_critic: modal"), "locomotion.best_of_without_critic"),
     ] {
         let config = dir.join("bad.yaml");
         std::fs::write(&config, &body).unwrap();
