@@ -9,6 +9,10 @@
 //! - the mean within-state Spearman of Q with the candidates' closeness to the dataset's own
 //!   action at the state (`-||a_k - a_data||`; each state is found in the dataset by its bits);
 //!
+//! - the within-state standard deviation of Q over the states: its mean (what the matched tilt
+//!   divides by), median and 90th percentile, so a heavy tail that under-tilts the typical state
+//!   shows;
+//!
 //! and for each pair of critics the mean within-state Spearman of their Qs.
 //!
 //! `label_comparison <tilt> <alignment_set.parquet> <dataset.parquet> <critic.ckpt>...`; a
@@ -95,6 +99,13 @@ fn main() {
         let w = labels(&set, &lean_free[i], tilt);
         let edge_mass = w.iter().zip(&edge).map(|(w, e)| w * e).sum::<f64>() / set.len() as f64;
         println!("critic {i} ({}): label mass at the edge {edge_mass:.3} | spearman(Q, closeness to the data's action) {:.3}", critics[i], within_state_spearman(&pick(q), &pick(&closeness), k));
+        let mut spread: Vec<f64> = q.chunks_exact(k).map(|g| {
+            let mean = g.iter().sum::<f64>() / k as f64;
+            (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / k as f64).sqrt()
+        }).collect();
+        spread.sort_by(f64::total_cmp);
+        let at = |p: f64| spread[((spread.len() - 1) as f64 * p).round() as usize];
+        println!("  within-state std of Q: mean {:.4}, median {:.4}, 90th percentile {:.4}", spread.iter().sum::<f64>() / spread.len() as f64, at(0.5), at(0.9));
     }
     for i in 0..qs.len() {
         for j in i + 1..qs.len() {
