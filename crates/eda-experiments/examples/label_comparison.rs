@@ -9,6 +9,9 @@
 //! - the mean within-state Spearman of Q with the candidates' closeness to the dataset's own
 //!   action at the state (`-||a_k - a_data||`; each state is found in the dataset by its bits);
 //!
+//! - the mean within-state Spearman of Q with the candidates' smallness, `-||a_k||^2`, and the
+//!   top-Q candidate's `||a||^2` against its state's mean (a preference for gentle actions
+//!   shows as both positive and below), also for the set's stored labels (Q as trained);
 //! - the within-state standard deviation of Q over the states: its mean (what the matched tilt
 //!   divides by), median and 90th percentile, so a heavy tail that under-tilts the typical state
 //!   shows;
@@ -58,6 +61,20 @@ fn within_state_spearman(x: &[f64], y: &[f64], k: usize) -> f64 {
     (0..states).map(|i| spearman(&x[i * k..(i + 1) * k], &y[i * k..(i + 1) * k])).sum::<f64>() / states as f64
 }
 
+/// The mean within-state Spearman of `q` with the candidates' smallness `-||a_k||^2`, and the
+/// mean `||a||^2` of each state's top-`q` candidate and of all its candidates.
+fn smallness_preference(set: &AlignmentSet, q: &[f64]) -> (f64, f64, f64) {
+    let (k, a) = (set.k, set.action_dim);
+    let smallness: Vec<f64> = set.actions.chunks_exact(a).map(|x| -x.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>()).collect();
+    let (mut top_norm, mut mean_norm) = (0.0, 0.0);
+    for (g, n) in q.chunks_exact(k).zip(smallness.chunks_exact(k)) {
+        let top = (0..k).max_by(|&x, &y| g[x].total_cmp(&g[y])).expect("k >= 1");
+        top_norm -= n[top];
+        mean_norm -= n.iter().sum::<f64>() / k as f64;
+    }
+    (within_state_spearman(q, &smallness, k), top_norm / set.len() as f64, mean_norm / set.len() as f64)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [tilt, set_path, data_path, critics @ ..] = args.as_slice() else {
@@ -90,6 +107,10 @@ fn main() {
     let edge: Vec<f64> = set.actions.chunks_exact(a).map(|x| f64::from(u8::from(x.iter().any(|v| v.abs() >= EDGE)))).collect();
     println!("{} states x {k} candidates, {} found in the dataset; {:.3} of the candidates at the box's edge", set.len(), with_data.len(), edge.iter().sum::<f64>() / edge.len() as f64);
 
+    let stored: Vec<f64> = set.values.iter().map(|&v| f64::from(v)).collect();
+    let (rho, top, mean) = smallness_preference(&set, &stored);
+    println!("the set's own labels (Q as trained): spearman(Q, -|a|^2) {rho:.3} | |a|^2 of the top-Q candidate {top:.3} against the candidates' {mean:.3}");
+
     let lean_free: Vec<Vec<f32>> = critics.iter().map(|path| {
         let critic: Iql = eda_models::checkpoint::load(Path::new(path), &device).unwrap_or_else(|e| fail(path, e.to_string()));
         lean_free_q(&critic, &set, &device).unwrap_or_else(|e| fail(path, e))
@@ -99,6 +120,8 @@ fn main() {
         let w = labels(&set, &lean_free[i], tilt);
         let edge_mass = w.iter().zip(&edge).map(|(w, e)| w * e).sum::<f64>() / set.len() as f64;
         println!("critic {i} ({}): label mass at the edge {edge_mass:.3} | spearman(Q, closeness to the data's action) {:.3}", critics[i], within_state_spearman(&pick(q), &pick(&closeness), k));
+        let (rho, top, mean) = smallness_preference(&set, q);
+        println!("  less its lean: spearman(Q, -|a|^2) {rho:.3} | |a|^2 of the top-Q candidate {top:.3} against the candidates' {mean:.3}");
         let mut spread: Vec<f64> = q.chunks_exact(k).map(|g| {
             let mean = g.iter().sum::<f64>() / k as f64;
             (g.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / k as f64).sqrt()
