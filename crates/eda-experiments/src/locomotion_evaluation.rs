@@ -127,7 +127,7 @@ impl LocomotionStages<'_> {
             }
             _ => {
                 let model = self.acted_bdm(method, c, keys, None).map_err(|e| fail(&e))?;
-                let pick = self.best_of_pick(c, keys, &model).map_err(|e| fail(&e))?;
+                let pick = self.best_of_pick(c, keys).map_err(|e| fail(&e))?;
                 if let BestOfPick::QWithoutLean(_, lean) = &pick {
                     log.line(format!("[{}] {method}: picks by Q minus its shared lean, slope {:?}, {:.1} % of the within-state Q variance", run.id, lean.slope, 100.0 * lean.explained));
                 }
@@ -157,14 +157,14 @@ impl LocomotionStages<'_> {
 }
 
 impl LocomotionStages<'_> {
-    /// How best-of-n and the EDA methods pick among the candidates of `model` under `c`.
-    pub(crate) fn best_of_pick(&self, c: &LocomotionConfig, keys: &Keys, model: &Bdm) -> Result<BestOfPick, String> {
+    /// How best-of-n and the EDA methods pick among their candidates under `c`.
+    pub(crate) fn best_of_pick(&self, c: &LocomotionConfig, keys: &Keys) -> Result<BestOfPick, String> {
         if let Some(lean) = c.best_of_lean {
             return Ok(BestOfPick::Coordinate(lean));
         }
         match c.best_of_without_critic {
-            Some(CriticFreePick::Likelihood) => return Ok(BestOfPick::Likelihood(model.clone(), c.sampler.t_end)),
-            Some(CriticFreePick::Central) => return Ok(BestOfPick::Central(c.best_of)),
+            Some(CriticFreePick::Likelihood) => return Ok(BestOfPick::Likelihood(c.sampler.t_end)),
+            Some(CriticFreePick::Central) => return Ok(BestOfPick::Central),
             None => {}
         }
         let critic: Iql = self.load("critic", &keys.critic, &self.device).map_err(|e| e.to_string())?;
@@ -231,17 +231,17 @@ pub(crate) enum BestOfPick {
     Coordinate(BestOfLean),
     /// Diagnostic: the highest `Q - w . a`, the critic without its shared lean.
     QWithoutLean(Iql, SharedLean),
-    /// Diagnostic: the highest energy `f(a, s, t)` of this BDM (the acting one) at the given
-    /// small `t`, its likeliest candidate; the critic is not asked.
-    Likelihood(Bdm, f64),
-    /// Diagnostic: of each state's `n` candidates, the one nearest their mean.
-    Central(usize),
+    /// Diagnostic: the highest energy `f(a, s, t)` of the acting BDM at the given small `t`,
+    /// its likeliest candidate; the critic is not asked.
+    Likelihood(f64),
+    /// Diagnostic: of each state's candidates, the one nearest their mean.
+    Central,
 }
 
-/// Best-of-N from a diffusion policy, picked as `pick` says.
+/// Best-of-N from a BDM, picked as `pick` says.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn best_of_n(
-    model: &impl NoisePredictor,
+    model: &Bdm,
     solver: &DpmSolver,
     pick: &BestOfPick,
     states: Tensor<2>,
@@ -269,8 +269,8 @@ pub(crate) fn best_of_n(
                 BestOfPick::Q(critic) => q(critic),
                 BestOfPick::Coordinate(lean) => actions.chunks_exact(a).map(|x| lean.sign as f32 * x[lean.dimension]).collect(),
                 BestOfPick::QWithoutLean(critic, lean) => lean.remove(&q(critic), actions),
-                BestOfPick::Likelihood(bdm, t) => likeliest_scores(bdm, s, actions, *t, device),
-                BestOfPick::Central(n) => central_scores(actions, *n, a),
+                BestOfPick::Likelihood(t) => likeliest_scores(model, s, actions, *t, device),
+                BestOfPick::Central => central_scores(actions, n, a),
             }
         },
         rng,
@@ -344,7 +344,7 @@ mod tests {
         // The likelihood pick is each state's candidate of highest energy at t, each candidate's
         // energy computed here alone with its own state.
         let t = 1e-3;
-        let picked = by(&BestOfPick::Likelihood(model.clone(), t));
+        let picked = by(&BestOfPick::Likelihood(t));
         let all_states: Vec<f32> = states().into_data().iter::<f32>().collect();
         for (i, (state, pick)) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)).enumerate() {
             let energies: Vec<f32> = state
@@ -360,7 +360,7 @@ mod tests {
         }
         // The central pick is the candidate nearest the others' mean: no other candidate is
         // nearer it, and (with n = 4 draws) it is not always the first.
-        let picked = by(&BestOfPick::Central(n));
+        let picked = by(&BestOfPick::Central);
         let mut first = 0;
         for (state, pick) in candidates.chunks_exact(n * a).zip(picked.chunks_exact(a)) {
             let mean: Vec<f32> = (0..a).map(|j| state.chunks_exact(a).map(|x| x[j]).sum::<f32>() / n as f32).collect();

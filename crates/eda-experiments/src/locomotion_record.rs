@@ -133,7 +133,7 @@ impl LocomotionStages<'_> {
     fn visited_candidates(&self, method: Method, model: &Bdm, c: &LocomotionConfig, keys: &Keys, solver: &DpmSolver, lean: Option<&SharedLean>) -> Result<AlignmentSet, String> {
         let device = &self.device;
         let s = c.dataset.task.observation_dim();
-        let pick = self.best_of_pick(c, keys, model)?;
+        let pick = self.best_of_pick(c, keys)?;
         let states = |obs: &[f32], rows: usize| burn::tensor::Tensor::<2>::from_data(burn::tensor::TensorData::new(obs.to_vec(), [rows, s]), device);
         let mut rng = ChaCha8Rng::seed_from_u64(eval_seed(c, method));
         let (mut visited, mut step) = (Vec::new(), 0);
