@@ -21,26 +21,45 @@ pub fn td_loss(q1: Tensor<1>, q2: Tensor<1>, y: Tensor<1>) -> Tensor<1> {
 /// `E_s [log (1/N) sum_j exp Q(s, a_j) - Q(s, a)]`, with `q_uniform` `[B, N]` the network's Q at
 /// N actions drawn uniformly from the action box and `q_data` `[B]` its Q at the dataset's
 /// actions. Minimising it lowers Q where the data has no actions and raises it where it has.
-pub fn conservative_penalty(q_uniform: Tensor<2>, q_data: Tensor<1>) -> Tensor<1> {
+///
+/// With a `margin` m each state's term becomes the hinge `max(0, log-mean-exp - Q(s, a) + m)`:
+/// a state stops being pushed once Q at the data's action is m above the uniform actions'
+/// log-mean-exp. Without it nothing bounds how far Q falls off the data.
+pub fn conservative_penalty(q_uniform: Tensor<2>, q_data: Tensor<1>, margin: Option<f64>) -> Tensor<1> {
     let n = q_uniform.dims()[1];
     let peak = q_uniform.clone().max_dim(1).detach();
     let log_mean_exp = ((q_uniform - peak.clone()).exp().sum_dim(1).log() + peak).squeeze_dim(1) - (n as f64).ln();
-    (log_mean_exp - q_data).mean()
+    let excess = log_mean_exp - q_data;
+    match margin {
+        None => excess.mean(),
+        Some(m) => {
+            let excess = excess + m;
+            let active = excess.clone().greater_elem(0.0).float();
+            (excess * active).mean()
+        }
+    }
 }
 
 /// The gradient of [`conservative_penalty`]: with respect to `q_uniform[b, j]` (row-major
-/// `[B, N]`) the softmax of the row over `B`, and with respect to every `q_data[b]` `-1 / B`
-/// (the second value).
-pub fn conservative_penalty_gradient(q_uniform: &[f32], n: usize) -> (Vec<f32>, f32) {
+/// `[B, N]`) the softmax of the row over `B`, and with respect to `q_data[b]` `-1 / B` (the
+/// second vector); both zero on the rows whose hinge is inactive when there is a margin.
+pub fn conservative_penalty_gradient(q_uniform: &[f32], q_data: &[f32], n: usize, margin: Option<f64>) -> (Vec<f32>, Vec<f32>) {
     let per_row = 1.0 / (q_uniform.len() / n) as f32;
     let mut grad = Vec::with_capacity(q_uniform.len());
-    for row in q_uniform.chunks_exact(n) {
+    let mut grad_data = Vec::with_capacity(q_data.len());
+    for (row, &d) in q_uniform.chunks_exact(n).zip(q_data) {
         let peak = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let exps: Vec<f32> = row.iter().map(|q| (q - peak).exp()).collect();
         let total: f32 = exps.iter().sum();
-        grad.extend(exps.iter().map(|e| e / total * per_row));
+        let active = match margin {
+            None => true,
+            Some(m) => (peak + (total / n as f32).ln() - d) as f64 + m > 0.0,
+        };
+        let scale = if active { per_row } else { 0.0 };
+        grad.extend(exps.iter().map(|e| e / total * scale));
+        grad_data.push(-scale);
     }
-    (grad, -per_row)
+    (grad, grad_data)
 }
 
 /// The gradient of (M5) with respect to `u`, as burn's autodiff forms it from
@@ -80,36 +99,43 @@ mod tests {
 
     /// The penalty's gradient against central finite differences of the penalty itself, and
     /// its value against the formula written out in f64 (one row with a large Q, where a
-    /// log-sum-exp without its shift would overflow).
+    /// log-sum-exp without its shift would overflow); without a margin, and with one that
+    /// leaves the third row's hinge inactive (its log-mean-exp is 0.94 below its data's Q).
     #[test]
     fn the_conservative_penalty_and_its_gradient_match_finite_differences() {
         let (b, n) = (3, 4);
         let q_uniform: Vec<f32> = vec![0.3, -1.2, 2.0, 0.7, 90.0, 88.5, 91.0, 60.0, -0.4, -0.4, 0.1, -2.0];
-        let q_data = vec![0.5f32, 89.0, -1.0];
         let device = Device::flex();
-        let penalty = |qu: &[f32], qd: &[f32]| {
-            let qu = Tensor::<2>::from_data(TensorData::new(qu.to_vec(), [b, n]), &device);
-            let qd = Tensor::<1>::from_data(TensorData::new(qd.to_vec(), [b]), &device);
-            conservative_penalty(qu, qd).into_scalar::<f64>()
-        };
-        let exact: f64 = q_uniform.chunks(n).zip(&q_data).map(|(row, &d)| {
-            let peak = row.iter().map(|&q| q as f64).fold(f64::MIN, f64::max);
-            peak + (row.iter().map(|&q| (q as f64 - peak).exp()).sum::<f64>() / n as f64).ln() - d as f64
-        }).sum::<f64>() / b as f64;
-        assert!((penalty(&q_uniform, &q_data) - exact).abs() < 1e-4, "{} against {exact}", penalty(&q_uniform, &q_data));
-        let (grad, grad_data) = conservative_penalty_gradient(&q_uniform, n);
-        let h = 1e-2f32;
-        for i in 0..q_uniform.len() {
-            let (mut up, mut down) = (q_uniform.clone(), q_uniform.clone());
-            up[i] += h;
-            down[i] -= h;
-            let numeric = (penalty(&up, &q_data) - penalty(&down, &q_data)) / (2.0 * h as f64);
-            assert!((numeric - grad[i] as f64).abs() < 2e-3, "d/dq_uniform[{i}]: {numeric} against {}", grad[i]);
+        for (q_data, margin) in [(vec![0.5f32, 89.0, -1.0], None), (vec![0.5f32, 89.0, 0.5], Some(0.5))] {
+            let penalty = |qu: &[f32], qd: &[f32]| {
+                let qu = Tensor::<2>::from_data(TensorData::new(qu.to_vec(), [b, n]), &device);
+                let qd = Tensor::<1>::from_data(TensorData::new(qd.to_vec(), [b]), &device);
+                conservative_penalty(qu, qd, margin).into_scalar::<f64>()
+            };
+            let exact: f64 = q_uniform.chunks(n).zip(&q_data).map(|(row, &d)| {
+                let peak = row.iter().map(|&q| q as f64).fold(f64::MIN, f64::max);
+                let excess = peak + (row.iter().map(|&q| (q as f64 - peak).exp()).sum::<f64>() / n as f64).ln() - d as f64;
+                margin.map_or(excess, |m| (excess + m).max(0.0))
+            }).sum::<f64>() / b as f64;
+            assert!((penalty(&q_uniform, &q_data) - exact).abs() < 1e-4, "{} against {exact} (margin {margin:?})", penalty(&q_uniform, &q_data));
+            let (grad, grad_data) = conservative_penalty_gradient(&q_uniform, &q_data, n, margin);
+            let h = 1e-2f32;
+            for i in 0..q_uniform.len() {
+                let (mut up, mut down) = (q_uniform.clone(), q_uniform.clone());
+                up[i] += h;
+                down[i] -= h;
+                let numeric = (penalty(&up, &q_data) - penalty(&down, &q_data)) / (2.0 * h as f64);
+                assert!((numeric - grad[i] as f64).abs() < 2e-3, "d/dq_uniform[{i}]: {numeric} against {} (margin {margin:?})", grad[i]);
+            }
+            for i in 0..b {
+                let (mut up, mut down) = (q_data.clone(), q_data.clone());
+                up[i] += h;
+                down[i] -= h;
+                let numeric = (penalty(&q_uniform, &up) - penalty(&q_uniform, &down)) / (2.0 * h as f64);
+                assert!((numeric - grad_data[i] as f64).abs() < 2e-3, "d/dq_data[{i}]: {numeric} against {} (margin {margin:?})", grad_data[i]);
+            }
+            // The hinge is off on the third row only.
+            assert_eq!(grad_data.iter().filter(|&&g| g == 0.0).count(), if margin.is_some() { 1 } else { 0 });
         }
-        let (mut up, mut down) = (q_data.clone(), q_data.clone());
-        up[1] += h;
-        down[1] -= h;
-        let numeric = (penalty(&q_uniform, &up) - penalty(&q_uniform, &down)) / (2.0 * h as f64);
-        assert!((numeric - grad_data as f64).abs() < 2e-3, "d/dq_data: {numeric} against {grad_data}");
     }
 }

@@ -50,6 +50,11 @@ pub struct ConservativePenalty {
     pub weight: f64,
     /// Uniform actions per state in the log-sum-exp (N).
     pub actions: usize,
+    /// The gap beyond which a state is no longer pushed (the hinge of [`conservative_penalty`]),
+    /// in the units of Q; none by default (CQL's unbounded penalty), and then left out of the
+    /// serialised config.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
 }
 
 impl Default for IqlConfig {
@@ -86,6 +91,9 @@ impl IqlConfig {
             }
             if c.actions == 0 {
                 return fail("conservative.actions", "must be at least 1");
+            }
+            if c.margin.is_some_and(|m| !(m.is_finite() && m >= 0.0)) {
+                return fail("conservative.margin", "must be a non-negative number (leave it out for CQL's unbounded penalty)");
             }
         }
         Ok(())
@@ -182,7 +190,7 @@ pub(crate) fn graph_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, co
             let [q1, q2] = iql.online_q().networks().map(|q| q.forward(input.clone()).squeeze_dim::<1>(1));
             let data = |q: &Tensor<1>| q.clone().slice(0..rows);
             let at_uniform = |q: &Tensor<1>| q.clone().slice(rows..rows * (1 + c.actions)).reshape([rows, c.actions]);
-            let penalty = (conservative_penalty(at_uniform(&q1), data(&q1)) + conservative_penalty(at_uniform(&q2), data(&q2))) * (0.5 * c.weight);
+            let penalty = (conservative_penalty(at_uniform(&q1), data(&q1), c.margin) + conservative_penalty(at_uniform(&q2), data(&q2), c.margin)) * (0.5 * c.weight);
             td_loss(data(&q1), data(&q2), y) + penalty
         }
     };
@@ -234,10 +242,10 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
         if let Some((c, _)) = &penalty {
             let n = c.actions;
             let shape = |v: &[f32]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [rows, n]), &inner);
-            loss += 0.5 * c.weight * conservative_penalty(shape(at_uniform), on_inner(at_data)).into_scalar::<f64>();
-            let (grad_uniform, grad_data) = conservative_penalty_gradient(at_uniform, n);
+            loss += 0.5 * c.weight * conservative_penalty(shape(at_uniform), on_inner(at_data), c.margin).into_scalar::<f64>();
+            let (grad_uniform, grad_data) = conservative_penalty_gradient(at_uniform, at_data, n, c.margin);
             let scale = (0.5 * c.weight) as f32;
-            grad.iter_mut().for_each(|g| *g += scale * grad_data);
+            grad.iter_mut().zip(&grad_data).for_each(|(g, d)| *g += scale * d);
             grad.extend(grad_uniform.iter().map(|g| scale * g));
         }
         net.gradients(q, grad, &mut grads);
@@ -347,10 +355,11 @@ mod tests {
     #[test]
     fn the_host_step_with_the_conservative_penalty_is_the_autodiff_step_to_rounding() {
         let device = Device::flex().autodiff();
-        for layer_norm in [false, true] {
+        // A zero margin leaves about half the rows' hinges off at these random networks.
+        for (layer_norm, margin) in [(false, None), (true, None), (false, Some(0.0)), (true, Some(0.0))] {
             let net = IqlNetConfig { state_dim: 5, action_dim: 2, hidden: vec![24, 40], layer_norm };
             let start = Iql::new(net.clone(), 3, &device).unwrap();
-            let config = IqlConfig { conservative: Some(ConservativePenalty { weight: 2.0, actions: 3 }), ..IqlConfig::default() };
+            let config = IqlConfig { conservative: Some(ConservativePenalty { weight: 2.0, actions: 3, margin }), ..IqlConfig::default() };
             let with_uniform = |step: u64| {
                 let mut b = batch(37, &net, step, &device);
                 let mut rng = ChaCha8Rng::seed_from_u64(100 + step);
@@ -362,13 +371,15 @@ mod tests {
             let mut adam = Adam::new(3e-3);
             let plain = (0..4).fold(start.clone(), |iql, step| host_update(iql, &mut adam, batch(37, &net, step, &device), &IqlConfig::default()).unwrap().0);
             let moved = largest_difference(&plain, &host);
-            assert!(moved > 1e-4, "the penalty changed the weights by only {moved:.2e} (LayerNorm {layer_norm})");
+            assert!(moved > 1e-4, "the penalty changed the weights by only {moved:.2e} (LayerNorm {layer_norm}, margin {margin:?})");
         }
     }
 
     /// One state, whose dataset actions all lie near a = -0.5 with reward 1: the data say
     /// nothing about a = +0.8. Without the penalty Q there is the network's extrapolation;
-    /// with it Q must fall below Q at the data's actions, by more than without it.
+    /// with it Q must fall below Q at the data's actions, by more than without it. With a
+    /// margin it falls by at least the margin but a tenth as far as without one, and Q at the
+    /// data's actions stays at its TD value, since the hinge is off once the gap is made.
     #[test]
     fn the_conservative_penalty_lowers_q_away_from_the_data() {
         use eda_data::{TransitionColumns, TransitionsMeta};
@@ -395,11 +406,14 @@ mod tests {
             (q[0], q[0] - q[1])
         };
         let (q_data, plain_gap) = gap(None);
-        let (q_data_conservative, conservative_gap) = gap(Some(ConservativePenalty { weight: 1.0, actions: 4 }));
+        let (q_data_conservative, conservative_gap) = gap(Some(ConservativePenalty { weight: 1.0, actions: 4, margin: None }));
         assert!((q_data - 1.0).abs() < 0.1, "IQL fits the data's Q = 1: {q_data}");
         assert!(conservative_gap > 0.5 && conservative_gap > plain_gap + 0.3, "Q(data) - Q(0.8): {conservative_gap} with the penalty, {plain_gap} without");
         // At the fixed point the TD pull (q - y) / B meets the penalty's push w / (2 B) at the
         // data's actions, so Q there may rise by up to w / 2 = 0.5 and no further.
         assert!((-0.1..0.6).contains(&(q_data_conservative - 1.0)), "Q at the data's actions with the penalty: {q_data_conservative}");
+        let (q_data_margin, margin_gap) = gap(Some(ConservativePenalty { weight: 1.0, actions: 4, margin: Some(0.5) }));
+        assert!(margin_gap > 0.5 && margin_gap < conservative_gap / 10.0, "Q(data) - Q(0.8): {margin_gap} with the margin 0.5, {conservative_gap} without");
+        assert!((q_data_margin - 1.0).abs() < 0.1, "Q at the data's actions with the margin: {q_data_margin}");
     }
 }

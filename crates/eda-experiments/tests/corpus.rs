@@ -128,7 +128,7 @@ fn every_bad_input_is_refused_with_file_and_field_and_no_output() {
     // Critic and SAC job configs.
     let data = dir.join("moons.parquet");
     assert!(Command::new(env!("CARGO_BIN_EXE_eda")).args(["data", "toy", "--task", "moons", "--size", "500", "--out", &s(&data)]).status().unwrap().success());
-    for (name, body, key) in [("critic_expectile", "iql: {expectile: 1.0}\n", "iql.expectile"), ("critic_unknown", "iql: {tau: 0.7}\n", "iql.tau"), ("critic_hidden", "hidden: []\n", "hidden")] {
+    for (name, body, key) in [("critic_expectile", "iql: {expectile: 1.0}\n", "iql.expectile"), ("critic_unknown", "iql: {tau: 0.7}\n", "iql.tau"), ("critic_hidden", "hidden: []\n", "hidden"), ("critic_margin", "iql: {conservative: {weight: 1.0, actions: 2, margin: -1.0}}\n", "iql.conservative.margin")] {
         let path = write(&format!("{name}.yaml"), body.as_bytes());
         let out = dir.join(format!("{name}-out"));
         cases.push(Case { name, args: vec!["critic".into(), s(&data), "--config".into(), s(&path), "--out".into(), s(&out)], message: vec![s(&path), key.into()], no_output: Some(out) });
