@@ -11,7 +11,7 @@
 # 0.113); grid clean at beta 1, arcs in checkerboard's sharper column. So seeds 1 and 2 run
 # (`--seed 1 --seed 2`, seed 0's records stay committed), under the same refutation, judged on
 # the 3-seed means (and each seed against its own criterion).
-include: ../recipe.yaml
+include: recipe-8k.yaml
 name: toy-diagnostic-recipe-behavior-32k
 seeds: [0, 1, 2]
 toy:

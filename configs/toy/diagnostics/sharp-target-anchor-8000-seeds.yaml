@@ -5,7 +5,7 @@
 # asks whether a BDM of this budget reaches that target at all.) The anchored (0.001) 8000-step
 # alignment for the sharper target, seeds 0-2; checkerboard comes from the cache. Refuted if
 # fewer than 5 of 6 tasks are within the criterion on the 3-seed means.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0, 1, 2]
 name: toy-diagnostic-sharp-target-anchor-8000-seeds
 sweep:

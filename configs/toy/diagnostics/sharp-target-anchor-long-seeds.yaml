@@ -3,7 +3,7 @@
 # 1 and 2? The anchored 4000-step arm alone (seed 0's run from the cache); its 1000-step arm
 # over three seeds is sharp-target-anchor-seeds.yaml's. Refuted if the 3-seed means do not
 # stay at 4 of 6 or more.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0, 1, 2]
 name: toy-diagnostic-sharp-target-anchor-long-seeds
 sweep:

@@ -4,7 +4,7 @@
 # anchor (2 of 6). Do the two add up? Anchor 0 and 0.001 at 1000 and 4000 steps, seed 0,
 # recipe.yaml's target (alpha 1/0.3, beta 1) and weight average. Refuted if 4000 anchored steps
 # do not lower the TV below both 1000 anchored steps and 4000 unanchored ones.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-anchor-long
 sweep:

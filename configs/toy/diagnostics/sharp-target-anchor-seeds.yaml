@@ -6,7 +6,7 @@
 # budget, weight average 0.995) at alpha 1 (beta 1's target) and alpha 1/0.3 (the sharper
 # target), anchor 0 and 0.001, seeds 0-2. Refuted if the anchor's TV is not below anchor 0's on
 # most tasks and seeds at the sharper target, or if it breaks beta 1.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0, 1, 2]
 name: toy-diagnostic-sharp-target-anchor-seeds
 toy:

@@ -10,7 +10,7 @@
 # First run (0, 0.01, 0.1): 0.01 lowered the TV on 4 of 6 tasks and cut the move at t > 0.8
 # below the tilt's own (0.1-0.4x it), 0.1 raised the TV on all six; 0.001 and 0.003 were added
 # after it, to find where the large-time move matches the tilt's.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-anchor
 toy:

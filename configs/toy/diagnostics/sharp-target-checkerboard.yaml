@@ -6,7 +6,7 @@
 # can only be checkerboard. Does more alignment (8000 steps) or a smaller anchor (0.0003) bring
 # its 3-seed mean under the criterion? Anchor 0.001 at 4000 steps is the long-seeds run, from
 # the cache. Refuted if no arm's 3-seed mean is at or under the criterion.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0, 1, 2]
 tasks: [checkerboard]
 name: toy-diagnostic-sharp-target-checkerboard

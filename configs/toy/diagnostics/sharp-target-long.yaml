@@ -3,7 +3,7 @@
 # target on five of six tasks (target-pretrained.yaml), so the alignment falls short. Is it
 # short of steps? The recipe's 1000 alignment steps (reproducing toy-recipe) against 4000.
 # Seed 0, as toy-recipe.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-long
 toy:

@@ -5,7 +5,7 @@
 # the TV to the target does not fall; it may also rise, since the tilt's own field at large
 # times sets how mass divides between the modes. recipe.yaml's target (alpha 1/0.3, beta 1)
 # and weight average, 1000 steps, seed 0, as sharp-target-long.
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0]
 name: toy-diagnostic-sharp-target-times
 toy:

@@ -6,7 +6,7 @@
 # floor. The alignment on top of it runs one step only and is not part of the question.
 # Both targets of recipe.yaml: beta 1 (alpha 1) and the sharper one (alpha 1/0.3); seed 0, as
 # toy-recipe (seeds 1 and 2: `--seed`).
-include: ../recipe.yaml
+include: recipe-8k.yaml
 seeds: [0]
 name: toy-diagnostic-target-pretrained
 toy:
