@@ -53,7 +53,8 @@ pub fn conservative_penalty_gradient(q_uniform: &[f32], q_data: &[f32], n: usize
         let total: f32 = exps.iter().sum();
         let active = match margin {
             None => true,
-            Some(m) => (peak + (total / n as f32).ln() - d) as f64 + m > 0.0,
+            // Rounded in the order of the tensor version's, so both decide a row on its kink alike.
+            Some(m) => (total.ln() + peak) - (n as f64).ln() as f32 - d + m as f32 > 0.0,
         };
         let scale = if active { per_row } else { 0.0 };
         grad.extend(exps.iter().map(|e| e / total * scale));
