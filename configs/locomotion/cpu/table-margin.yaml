@@ -12,9 +12,10 @@
 # table line), reported beside table-layer-norm.yaml's (EDA value 31.3, best-of-n 30.0,
 # diffusion BC 26.2).
 #
-# Each critic takes about 1150 s alone and 1600 s two at once, so from the diagnostics' cache
-# (the four rows' twelve critics) this is about 5 h on two cores: run it a few rows at a time
-# with `--datasets`; the finished runs are committed under results/locomotion-margin/runs/.
+# Measured on two cores (`--workers 2`): a row from nothing about 42 min (critics 1200-1273 s
+# each, two at once), a row with its critics cached about 10 min; so from the diagnostics'
+# cache (the four rows' twelve critics) about 3.5 h, from nothing about 6.3 h. Run it a few rows
+# at a time with `--datasets`; the finished runs are committed under results/locomotion-margin/runs/.
 include: table-layer-norm.yaml
 name: locomotion-margin
 locomotion:
