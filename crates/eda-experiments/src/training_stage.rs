@@ -1,7 +1,7 @@
 //! A cached training stage, shared by the toy and the locomotion runner: the model's
 //! checkpoint and loss curve under the stage's key, the in-stage state saved every tenth of the
-//! steps (a killed run continues from it), the curve kept across a resume, a progress bar, and
-//! the wall time beside the artifact.
+//! steps (a killed run continues from it), the curve and the wall time so far kept across a
+//! resume, a progress bar, and the wall time beside the artifact.
 
 use std::path::Path;
 use std::time::Instant;
@@ -11,7 +11,7 @@ use eda_models::checkpoint::{self, Checkpointable};
 use eda_models::TrainingCheckpoint;
 use serde::{Deserialize, Serialize};
 
-use crate::artifact_cache::{read_json, write_json, write_seconds, ArtifactCache};
+use crate::artifact_cache::{read_json, read_seconds, write_json, write_seconds, ArtifactCache};
 use crate::progress_log::Log;
 use crate::termination;
 use crate::ExperimentError;
@@ -101,13 +101,24 @@ impl TrainingStage<'_> {
             true => read_json::<Curve>(&curve_path)?,
             false => Curve { every: curve_every, ..Curve::default() },
         };
+        // The wall time of earlier attempts travels the same way, so that a resumed stage's
+        // `.seconds` is the time spent on it in all, replayed steps included.
+        let seconds_path = self.cache.path(self.name, self.key, "seconds.partial");
+        let earlier_seconds = read_seconds(&seconds_path).unwrap_or(0.0);
         let mut window = Vec::with_capacity(curve_every);
         let mut curve_error = None;
         let start = Instant::now();
         let tenth = (steps / 10).max(1);
+        // The first step this process takes: a resumed stage's rate counts only its own steps.
+        let mut first_step = None;
         let mut on_step = |step: usize, loss: f64| {
+            let first = *first_step.get_or_insert_with(|| {
+                bar.set_position(step as u64);
+                bar.reset_eta();
+                step
+            });
             if curve.record(&mut window, step, loss) && curve_error.is_none() {
-                curve_error = write_json(&curve_path, &curve).err();
+                curve_error = write_json(&curve_path, &curve).err().or_else(|| write_seconds(&seconds_path, earlier_seconds + start.elapsed().as_secs_f64()).err());
             }
             if step % 10 == 0 {
                 bar.set_position(step as u64);
@@ -115,7 +126,7 @@ impl TrainingStage<'_> {
             }
             // Without a terminal the bar is hidden; a log needs a sign of life.
             if bar.is_hidden() && (step + 1) % tenth == 0 {
-                let rate = (step + 1) as f64 / start.elapsed().as_secs_f64();
+                let rate = (step + 1 - first) as f64 / start.elapsed().as_secs_f64();
                 self.log.line(format!("[{}] {}: step {}/{steps}, loss {loss:.4}, {rate:.0} steps/s", self.run, self.name, step + 1));
             }
         };
@@ -133,10 +144,12 @@ impl TrainingStage<'_> {
             return Err(e);
         }
         // Wall time beside the artifact, not in it: the artifacts stay bit-identical across runs.
-        write_seconds(&self.cache.path(self.name, self.key, "seconds"), start.elapsed().as_secs_f64())?;
+        let seconds = earlier_seconds + start.elapsed().as_secs_f64();
+        write_seconds(&self.cache.path(self.name, self.key, "seconds"), seconds)?;
         write_json(&done, &curve)?;
         let _ = std::fs::remove_file(&curve_path);
-        self.log.line(format!("[{}] {}: trained in {:.1?} -> {}", self.run, self.name, start.elapsed(), model_path.display()));
+        let _ = std::fs::remove_file(&seconds_path);
+        self.log.line(format!("[{}] {}: trained in {seconds:.1}s -> {}", self.run, self.name, model_path.display()));
         Ok(true)
     }
 }

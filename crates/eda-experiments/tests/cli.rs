@@ -212,13 +212,27 @@ fn has_file(out: &Path, prefix: &str, suffix: &str) -> bool {
         .unwrap_or(false)
 }
 
-/// A finished stage leaves `<stage>-<key>.json`; a stage in progress `<stage>-<key>.partial`.
+/// A finished stage leaves `<stage>-<key>.json`; a stage in progress its in-stage state
+/// `<stage>-<key>.partial` (beside `.curve.partial` and `.seconds.partial`, which come first).
 fn finished(out: &Path, stage: &str) -> bool {
     has_file(out, stage, ".json")
 }
 
 fn in_progress(out: &Path, stage: &str) -> bool {
-    has_file(out, stage, ".partial")
+    std::fs::read_dir(out.join("cache"))
+        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().strip_prefix(stage).and_then(|n| n.strip_suffix(".partial")).is_some_and(|key| !key.contains('.'))))
+        .unwrap_or(false)
+}
+
+/// The stage's wall time so far in its `<stage>-<key>.seconds.partial`, with the file's path.
+fn seconds_so_far(out: &Path, stage: &str) -> (PathBuf, f64) {
+    let file = std::fs::read_dir(out.join("cache")).unwrap().flatten().map(|e| e.path()).find(|path| {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        name.starts_with(stage) && name.ends_with(".seconds.partial")
+    });
+    let file = file.unwrap_or_else(|| panic!("no {stage}*.seconds.partial"));
+    let seconds = std::fs::read_to_string(&file).unwrap().trim().parse().unwrap();
+    (file, seconds)
 }
 
 /// Starts `eda run` and kills it (SIGKILL) as soon as `stage` has saved in-stage state.
@@ -249,11 +263,21 @@ fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
     assert!(!finished(&out, "behavior-"), "the first kill came after pretraining");
     kill_during(&config, &out, "aligned-");
     assert!(finished(&out, "behavior-") && !finished(&out, "aligned-"), "the second kill missed alignment");
+    // The killed attempt's wall time is kept, and the stage's `.seconds` adds the rerun's to it
+    // (Set to a known value, so that the sum can be checked against the rerun's wall time.)
+    let (partial, killed_seconds) = seconds_so_far(&out, "aligned-");
+    assert!(killed_seconds > 0.0, "{}", partial.display());
+    std::fs::write(&partial, "10000.0\n").unwrap();
+    let rerun = Instant::now();
     let finish = run(&config, &dir, "killed");
+    let rerun = rerun.elapsed().as_secs_f64();
     assert!(finish.status.success(), "{}", stderr(&finish));
     let log = stderr(&finish);
     assert!(log.contains("behavior: cached"), "{log}");
-    assert!(!in_progress(&out, "aligned-"), "the state file outlived its stage");
+    assert!(!in_progress(&out, "aligned-") && !has_file(&out, "aligned-", ".partial"), "a state file outlived its stage");
+    let done = partial.to_string_lossy().replace(".seconds.partial", ".seconds");
+    let seconds: f64 = std::fs::read_to_string(&done).unwrap().trim().parse().unwrap();
+    assert!(seconds > 10000.0 && seconds < 10000.0 + rerun, "the stage's seconds {seconds}: not the killed attempt's 10000 plus at most the rerun's {rerun}");
     assert_eq!(std::fs::read_to_string(out.join("report/summary.csv")).unwrap(), expected);
 }
 
