@@ -77,6 +77,9 @@ fn assert_whole(cache: &Path, after: &str) {
             serde_json::from_slice::<serde_json::Value>(&bytes).unwrap_or_else(|e| panic!("{after}: {name} is not whole JSON: {e}"));
         } else if name.ends_with(".f32") {
             assert_eq!(bytes.len() % 8, 0, "{after}: {name} holds a partial point");
+        } else if name.ends_with(".seconds.partial") {
+            let text = String::from_utf8(bytes).unwrap_or_default();
+            assert!(text.ends_with('\n') && text.trim().parse::<f64>().is_ok(), "{after}: {name} is not a whole number of seconds: {text:?}");
         } else if name.ends_with(".partial") {
             assert!(bytes.len() > 64, "{after}: {name} is truncated");
         }
