@@ -206,10 +206,21 @@ fn committed_toy_records_stand_in_for_their_runs_in_a_later_sitting() {
     assert_eq!(committed(), 2);
 }
 
+/// The cache's files (none before the run made its cache).
+fn cache_files(out: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(out.join("cache")).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default()
+}
+
+/// The first cache file whose name is `prefix`, anything, `suffix`.
+fn find_file(out: &Path, prefix: &str, suffix: &str) -> Option<PathBuf> {
+    cache_files(out).into_iter().find(|path| {
+        let name = path.file_name().unwrap().to_string_lossy();
+        name.starts_with(prefix) && name.ends_with(suffix)
+    })
+}
+
 fn has_file(out: &Path, prefix: &str, suffix: &str) -> bool {
-    std::fs::read_dir(out.join("cache"))
-        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(prefix) && e.file_name().to_string_lossy().ends_with(suffix)))
-        .unwrap_or(false)
+    find_file(out, prefix, suffix).is_some()
 }
 
 /// A finished stage leaves `<stage>-<key>.json`; a stage in progress its in-stage state
@@ -219,20 +230,15 @@ fn finished(out: &Path, stage: &str) -> bool {
 }
 
 fn in_progress(out: &Path, stage: &str) -> bool {
-    std::fs::read_dir(out.join("cache"))
-        .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().strip_prefix(stage).and_then(|n| n.strip_suffix(".partial")).is_some_and(|key| !key.contains('.'))))
-        .unwrap_or(false)
+    cache_files(out).iter().any(|path| {
+        let name = path.file_name().unwrap().to_string_lossy();
+        name.strip_prefix(stage).and_then(|n| n.strip_suffix(".partial")).is_some_and(|key| !key.contains('.'))
+    })
 }
 
-/// The stage's wall time so far in its `<stage>-<key>.seconds.partial`, with the file's path.
-fn seconds_so_far(out: &Path, stage: &str) -> (PathBuf, f64) {
-    let file = std::fs::read_dir(out.join("cache")).unwrap().flatten().map(|e| e.path()).find(|path| {
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        name.starts_with(stage) && name.ends_with(".seconds.partial")
-    });
-    let file = file.unwrap_or_else(|| panic!("no {stage}*.seconds.partial"));
-    let seconds = std::fs::read_to_string(&file).unwrap().trim().parse().unwrap();
-    (file, seconds)
+/// A `.seconds` or `.seconds.partial` file's wall time.
+fn read_seconds(path: &Path) -> f64 {
+    std::fs::read_to_string(path).unwrap().trim().parse().unwrap()
 }
 
 /// Starts `eda run` and kills it (SIGKILL) as soon as `stage` has saved in-stage state.
@@ -263,10 +269,10 @@ fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
     assert!(!finished(&out, "behavior-"), "the first kill came after pretraining");
     kill_during(&config, &out, "aligned-");
     assert!(finished(&out, "behavior-") && !finished(&out, "aligned-"), "the second kill missed alignment");
-    // The killed attempt's wall time is kept, and the stage's `.seconds` adds the rerun's to it
-    // (Set to a known value, so that the sum can be checked against the rerun's wall time.)
-    let (partial, killed_seconds) = seconds_so_far(&out, "aligned-");
-    assert!(killed_seconds > 0.0, "{}", partial.display());
+    // The killed attempt's wall time is kept, and the stage's `.seconds` adds the rerun's to it;
+    // it is set to a known value, so that the sum can be checked against the rerun's wall time.
+    let partial = find_file(&out, "aligned-", ".seconds.partial").expect("the killed alignment's wall time so far");
+    assert!(read_seconds(&partial) > 0.0, "{}", partial.display());
     std::fs::write(&partial, "10000.0\n").unwrap();
     let rerun = Instant::now();
     let finish = run(&config, &dir, "killed");
@@ -275,8 +281,7 @@ fn a_killed_run_resumes_and_ends_with_the_metrics_of_an_uninterrupted_one() {
     let log = stderr(&finish);
     assert!(log.contains("behavior: cached"), "{log}");
     assert!(!in_progress(&out, "aligned-") && !has_file(&out, "aligned-", ".partial"), "a state file outlived its stage");
-    let done = partial.to_string_lossy().replace(".seconds.partial", ".seconds");
-    let seconds: f64 = std::fs::read_to_string(&done).unwrap().trim().parse().unwrap();
+    let seconds = read_seconds(Path::new(&partial.to_string_lossy().replace(".seconds.partial", ".seconds")));
     assert!(seconds > 10000.0 && seconds < 10000.0 + rerun, "the stage's seconds {seconds}: not the killed attempt's 10000 plus at most the rerun's {rerun}");
     assert_eq!(std::fs::read_to_string(out.join("report/summary.csv")).unwrap(), expected);
 }
