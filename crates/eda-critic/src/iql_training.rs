@@ -149,7 +149,8 @@ pub fn train_iql(
 
 /// One IQL step on one minibatch. On the Flex CPU backend the gradients are formed by hand
 /// ([`host_update`]: without an autodiff graph, the same numbers bit for bit, or to float
-/// rounding with LayerNorm); elsewhere by burn's autodiff ([`graph_update`]).
+/// rounding with LayerNorm or the conservative penalty); elsewhere by burn's autodiff
+/// ([`graph_update`]).
 pub(crate) fn update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, config: &IqlConfig) -> Result<(Iql, IqlLosses), CriticError> {
     if batch.states.device() == Device::flex().autodiff() {
         host_update(iql, adam, batch, config)
@@ -236,7 +237,7 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
     let [q1, q2] = [0, 1].map(|i| online[i].forward(input.clone(), rows + uniform_rows));
     let mut loss = td_loss(on_inner(&q1.output()[..rows]), on_inner(&q2.output()[..rows]), on_inner(&y)).into_scalar::<f64>();
     let mut grads = GradientsParams::new();
-    for (net, q) in online.iter().zip([&q1, &q2]) {
+    for (net, mut q) in online.iter().zip([q1, q2]) {
         let (at_data, at_uniform) = q.output().split_at(rows);
         let mut grad = td_loss_gradient(at_data, &y);
         if let Some((c, _)) = &penalty {
@@ -246,9 +247,15 @@ pub(crate) fn host_update(iql: Iql, adam: &mut Adam, batch: TransitionBatch, con
             let (grad_uniform, grad_data) = conservative_penalty_gradient(at_uniform, at_data, n, c.margin);
             let scale = (0.5 * c.weight) as f32;
             grad.iter_mut().zip(&grad_data).for_each(|(g, d)| *g += scale * d);
-            grad.extend(grad_uniform.iter().map(|g| scale * g));
+            // A state past its hinge has no gradient at its uniform actions, so the backward pass
+            // skips those rows: a fifth of the states in the first 5k steps on
+            // hopper-medium-replay, over a third from 20k on. The products then group their sums
+            // differently, so the step changes at float rounding.
+            let pushed: Vec<bool> = grad_data.iter().map(|d| *d != 0.0).collect();
+            grad.extend(grad_uniform.chunks_exact(n).zip(&pushed).filter(|(_, p)| **p).flat_map(|(g, _)| g.iter().map(|g| scale * g)));
+            q.retain_rows(|r| r < rows || pushed[(r - rows) / n]);
         }
-        net.gradients(q, grad, &mut grads);
+        net.gradients(&q, grad, &mut grads);
     }
     let (iql, q) = adam.apply(iql, grads, loss)?;
 

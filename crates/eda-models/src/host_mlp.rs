@@ -15,6 +15,7 @@ use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::layer_norm::LayerNorm;
+use crate::row_passes;
 use crate::{Dense, Mlp};
 
 /// burn-flex's threshold (multiply-adds) above which a product runs on the current rayon pool.
@@ -64,6 +65,31 @@ impl MlpActivations {
     /// The network's output, `[rows, d_out]` row-major.
     pub fn output(&self) -> &[f32] {
         &self.output
+    }
+
+    /// Keeps only the rows for which `keep(row)` holds, in their order, so that a backward pass
+    /// skips rows whose output gradient is zero. For such a row every layer's gradient is zero,
+    /// so what it adds to every parameter's gradient is exactly zero: the gradients of the kept
+    /// rows are the whole pass's, up to how the products group their sums.
+    pub fn retain_rows(&mut self, keep: impl Fn(usize) -> bool) {
+        let kept: Vec<usize> = (0..self.rows).filter(|&r| keep(r)).collect();
+        let rows = self.rows;
+        let compact = |buffer: &mut Vec<f32>| {
+            let width = buffer.len() / rows.max(1);
+            for (to, &from) in kept.iter().enumerate() {
+                if to != from {
+                    buffer.copy_within(from * width..(from + 1) * width, to * width);
+                }
+            }
+            buffer.truncate(kept.len() * width);
+        };
+        self.inputs.iter_mut().for_each(|x| compact(x));
+        for norm in &mut self.norms {
+            compact(&mut norm.normalised);
+            compact(&mut norm.inv_std);
+        }
+        compact(&mut self.output);
+        self.rows = kept.len();
     }
 }
 
@@ -116,40 +142,17 @@ impl HostLayer {
     }
 }
 
-/// `sum_i f(a_i, b_i)` in eight interleaved partial sums, which the compiler keeps in one
-/// vector register (a single running sum is a chain of dependent adds).
-fn lane_sum(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> f32) -> f32 {
-    let mut lanes = [0.0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tail: f32 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| f(*x, *y)).sum();
-    for (x, y) in ca.zip(cb) {
-        for ((lane, x), y) in lanes.iter_mut().zip(x).zip(y) {
-            *lane += f(*x, *y);
-        }
-    }
-    lanes.iter().sum::<f32>() + tail
-}
-
 impl HostNorm {
     fn of(norm: &LayerNorm) -> Self {
         Self { gamma: host_values(norm.gamma.val()), beta: host_values(norm.beta.val()), epsilon: norm.epsilon as f32, ids: (norm.gamma.id, norm.beta.id) }
     }
 
-    /// Normalises each row of `z` in place and keeps what [`backward`](Self::backward) needs.
-    fn forward(&self, z: &mut [f32]) -> NormActivations {
-        let width = self.gamma.len();
-        let mut normalised = vec![0.0f32; z.len()];
-        let mut inv_std = Vec::with_capacity(z.len() / width);
-        for (row, xhat) in z.chunks_exact_mut(width).zip(normalised.chunks_exact_mut(width)) {
-            let mean = lane_sum(row, row, |x, _| x) / width as f32;
-            let var = lane_sum(row, row, |x, _| (x - mean) * (x - mean)) / width as f32;
-            let inv = 1.0 / (var + self.epsilon).sqrt();
-            for (((y, h), g), b) in row.iter_mut().zip(xhat.iter_mut()).zip(&self.gamma).zip(&self.beta) {
-                *h = (*y - mean) * inv;
-                *y = *h * g + b;
-            }
-            inv_std.push(inv);
-        }
+    /// Adds `bias` to each row of `z`, normalises it and applies the ReLU that follows, in place,
+    /// and keeps what [`backward`](Self::backward) needs.
+    fn forward_with_bias_and_relu(&self, bias: &[f32], z: &mut [f32]) -> NormActivations {
+        let mut normalised = Vec::with_capacity(z.len());
+        let mut inv_std = Vec::with_capacity(z.len() / self.gamma.len());
+        row_passes::bias_norm_relu(z, bias, &self.gamma, &self.beta, self.epsilon, &mut normalised, &mut inv_std);
         NormActivations { normalised, inv_std }
     }
 
@@ -158,24 +161,14 @@ impl HostNorm {
     /// those of `gamma` (`sum_rows g xhat`) and `beta` (`sum_rows g`).
     fn backward(&self, cache: &NormActivations, mut g: Vec<f32>, grads: Option<&mut GradientsParams>) -> Vec<f32> {
         let width = self.gamma.len();
-        if let Some(grads) = grads {
-            let (mut grad_gamma, mut grad_beta) = (vec![0.0f32; width], vec![0.0f32; width]);
-            for (row, xhat) in g.chunks_exact(width).zip(cache.normalised.chunks_exact(width)) {
-                for j in 0..width {
-                    grad_gamma[j] += row[j] * xhat[j];
-                    grad_beta[j] += row[j];
-                }
-            }
-            let device = &Device::flex();
-            grads.register(self.ids.0, Tensor::<1>::from_data(TensorData::new(grad_gamma, [width]), device));
-            grads.register(self.ids.1, Tensor::<1>::from_data(TensorData::new(grad_beta, [width]), device));
-        }
-        for ((row, xhat), inv) in g.chunks_exact_mut(width).zip(cache.normalised.chunks_exact(width)).zip(&cache.inv_std) {
-            row.iter_mut().zip(&self.gamma).for_each(|(v, gamma)| *v *= gamma);
-            let mean_gh = lane_sum(row, row, |v, _| v) / width as f32;
-            let mean_ghx = lane_sum(row, xhat, |v, x| v * x) / width as f32;
-            for (v, x) in row.iter_mut().zip(xhat) {
-                *v = inv * (*v - mean_gh - x * mean_ghx);
+        match grads {
+            None => row_passes::norm_backward(&mut g, &cache.normalised, &cache.inv_std, &self.gamma, None),
+            Some(grads) => {
+                let (mut grad_gamma, mut grad_beta) = (vec![0.0f32; width], vec![0.0f32; width]);
+                row_passes::norm_backward(&mut g, &cache.normalised, &cache.inv_std, &self.gamma, Some((&mut grad_gamma, &mut grad_beta)));
+                let device = &Device::flex();
+                grads.register(self.ids.0, Tensor::<1>::from_data(TensorData::new(grad_gamma, [width]), device));
+                grads.register(self.ids.1, Tensor::<1>::from_data(TensorData::new(grad_beta, [width]), device));
             }
         }
         g
@@ -198,16 +191,9 @@ impl HostMlp {
         for (i, layer) in self.layers.iter().enumerate() {
             assert_eq!(h.len(), rows * layer.d_in, "HostMlp::forward: input width");
             let mut y = product(rows, layer.d_out, layer.d_in, &h, layer.d_in as isize, 1, &layer.weight, layer.d_out as isize, 1);
-            for row in y.chunks_exact_mut(layer.d_out) {
-                for (y, b) in row.iter_mut().zip(&layer.bias) {
-                    *y += b;
-                }
-            }
-            if i < last {
-                if let Some(norm) = self.norms.get(i) {
-                    norms.push(norm.forward(&mut y));
-                }
-                y.iter_mut().for_each(|y| *y = y.max(0.0));
+            match self.norms.get(i).filter(|_| i < last) {
+                Some(norm) => norms.push(norm.forward_with_bias_and_relu(&layer.bias, &mut y)),
+                None => row_passes::add_bias(&mut y, &layer.bias, i < last),
             }
             inputs.push(std::mem::replace(&mut h, y));
         }
@@ -230,22 +216,14 @@ impl HostMlp {
             // dW = x^T g, with x^T read through x's strides as burn's transpose view does.
             let grad_weight = product(d_in, d_out, rows, x, 1, d_in as isize, &g, d_out as isize, 1);
             // db = the rows of g summed first to last.
-            let mut grad_bias = vec![0.0f32; d_out];
-            for row in g.chunks_exact(d_out) {
-                for (acc, v) in grad_bias.iter_mut().zip(row) {
-                    *acc += v;
-                }
-            }
+            let grad_bias = row_passes::sum_rows(&g, d_out);
             grads.register(layer.ids.0, Tensor::<2>::from_data(TensorData::new(grad_weight, [d_in, d_out]), device));
             grads.register(layer.ids.1, Tensor::<1>::from_data(TensorData::new(grad_bias, [d_out]), device));
             if i > 0 {
                 // dx = g W^T, then through the ReLU that produced x (zero where x is not positive)
                 // and the LayerNorm before it.
                 let mut grad_x = product(rows, d_in, d_out, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
-                for (gx, &x) in grad_x.iter_mut().zip(x) {
-                    // A select, not a branch, so that it vectorises.
-                    *gx = if x <= 0.0 { 0.0 } else { *gx };
-                }
+                row_passes::relu_backward(&mut grad_x, x);
                 g = match self.norms.get(i - 1) {
                     Some(norm) => norm.backward(&activations.norms[i - 1], grad_x, Some(grads)),
                     None => grad_x,
@@ -264,9 +242,7 @@ impl HostMlp {
             let (d_in, d_out) = (layer.d_in, layer.d_out);
             let mut grad_x = product(rows, d_in, d_out, &g, d_out as isize, 1, &layer.weight, 1, d_out as isize);
             if i > 0 {
-                for (gx, &x) in grad_x.iter_mut().zip(&activations.inputs[i]) {
-                    *gx = if x <= 0.0 { 0.0 } else { *gx };
-                }
+                row_passes::relu_backward(&mut grad_x, &activations.inputs[i]);
                 if let Some(norm) = self.norms.get(i - 1) {
                     grad_x = norm.backward(&activations.norms[i - 1], grad_x, None);
                 }
@@ -329,6 +305,37 @@ mod tests {
             assert!(worst < 2e-5, "largest relative gradient error {worst:.2e} (normed: {normed})");
             let written_input = net.input_gradient(&forward, host_values(r));
             assert!(close(&written_input, &input_grad), "input gradient (normed: {normed}): {written_input:?} against {input_grad:?}");
+        }
+    }
+
+    /// Dropping the rows whose output gradient is zero ([`MlpActivations::retain_rows`]) leaves
+    /// every parameter's gradient as it was, to float rounding (the products group their sums
+    /// differently), with and without LayerNorm; and the kept rows are the right ones.
+    #[test]
+    fn retained_rows_give_the_whole_pass_gradients() {
+        let device = Device::flex().autodiff();
+        let sizes = [7, 32, 24, 1];
+        let rows = 19;
+        let dropped = |r: usize| [0, 3, 7, 8, 15].contains(&r);
+        for normed in [true, false] {
+            let mut rng = ChaCha8Rng::seed_from_u64(8);
+            let mlp = if normed { Mlp::with_layer_norm(&sizes, &mut rng, &device) } else { Mlp::new(&sizes, &mut rng, &device) };
+            let mlp = mlp.map(&mut Jitter(ChaCha8Rng::seed_from_u64(9)));
+            let net = HostMlp::of(&mlp);
+            let x = host_values(standard_normal(rows, sizes[0], &mut rng, &device));
+            let r: Vec<f32> = (0..rows).map(|i| if dropped(i) { 0.0 } else { rng.random::<f32>() - 0.5 }).collect();
+            let whole = net.forward(x.clone(), rows);
+            let mut all_rows = GradientsParams::new();
+            net.gradients(&whole, r.clone(), &mut all_rows);
+
+            let mut kept = net.forward(x, rows);
+            kept.retain_rows(|i| !dropped(i));
+            let kept_output: Vec<f32> = (0..rows).filter(|&i| !dropped(i)).map(|i| whole.output()[i]).collect();
+            assert_eq!(kept.output(), &kept_output[..], "the kept rows' outputs (normed: {normed})");
+            let mut kept_rows = GradientsParams::new();
+            net.gradients(&kept, r.iter().enumerate().filter(|(i, _)| !dropped(*i)).map(|(_, v)| *v).collect(), &mut kept_rows);
+            let worst = worst_relative_error(&mlp, &all_rows, &kept_rows);
+            assert!(worst < 1e-6, "largest relative gradient difference {worst:.2e} (normed: {normed})");
         }
     }
 }

@@ -30,6 +30,7 @@ mod param_ids;
 mod parameter_move;
 mod policy_input;
 mod pretrain;
+mod row_passes;
 mod schedule;
 mod target_ema;
 mod time_embedding;
