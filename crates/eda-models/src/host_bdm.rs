@@ -18,6 +18,7 @@ use crate::inputs::InputBranches;
 use crate::trunk::Trunk;
 use crate::host_mlp::{host_values, product, product_into, HostLayer};
 use crate::noising::NoisedBatch;
+use crate::wide_kernel::wide;
 
 /// Rows per rayon task in the element-wise passes (256-row batches split into 16 tasks).
 const ROWS_PER_TASK: usize = 16;
@@ -228,24 +229,6 @@ fn matmul_into(dst: &mut [f32], accumulate: bool, m: usize, n: usize, k: usize, 
 /// Runs `f(row, out_row)` over the `width`-wide rows of `out`, spread over the rayon pool.
 pub(crate) fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
     out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| wide(|| f(b, row)));
-}
-
-/// Runs `kernel` compiled for AVX2 and FMA where the CPU has them: the crate builds for baseline
-/// x86-64, whose loops are 4 lanes wide (SSE2), and the element-wise passes are a quarter of a
-/// step. LLVM inlines the kernel into the AVX2 function; the arithmetic, and so every result,
-/// is the same either way (Rust fuses no multiply-add on its own).
-#[inline(always)]
-fn wide<R>(kernel: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-        #[target_feature(enable = "avx2,fma")]
-        fn avx2<R>(kernel: impl FnOnce() -> R) -> R {
-            kernel()
-        }
-        // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        return unsafe { avx2(kernel) };
-    }
-    kernel()
 }
 
 /// The sum of the rows of `x` (`width` wide).

@@ -38,6 +38,7 @@ mod training_loop;
 mod training_state;
 mod trunk;
 mod twin_q;
+mod wide_kernel;
 
 pub use action_box::{clip_to_box, is_action_box, squash_to_box, BoxSquash};
 pub use adam::Adam;

@@ -1,43 +1,10 @@
 //! The element-wise passes of [`HostMlp`](crate::HostMlp) between its products: bias, LayerNorm
-//! and ReLU forward, their backward passes, and the bias gradient (issue 26).
-//!
-//! Each pass is compiled twice, for the target's baseline and for AVX2, and picks the AVX2 copy
-//! at run time where the CPU has it: the workspace builds for plain x86-64, whose SSE2 runs
-//! these loops four lanes wide at best. Both copies do the same IEEE operations in the same
-//! order (every sum in [`lane_sum`]'s eight lanes), so their results are equal bit for bit.
+//! and ReLU forward, their backward passes, and the bias gradient (issue 26). Each pass is a
+//! kernel run through [`wide`] (its AVX2 copy where the CPU has it), fused where two loops
+//! walked the same row: the bias with the LayerNorm's mean, the ReLU with its output, the
+//! LayerNorm's parameter gradients with its VJP.
 
-/// Defines `fn $name` from a body compiled twice, as `$name::baseline` and `$name::avx2`; the
-/// function runs the AVX2 copy when the CPU has AVX2.
-macro_rules! with_avx2 {
-    ($(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
-        $(#[$meta])*
-        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2 (checked on the line above).
-                return unsafe { $name::avx2($($arg),*) };
-            }
-            $name::baseline($($arg),*)
-        }
-
-        #[allow(clippy::module_inception)]
-        mod $name {
-            #[allow(unused_imports)]
-            use super::*;
-
-            #[inline(always)]
-            pub(super) fn baseline($($arg: $ty),*) $(-> $ret)? $body
-
-            /// # Safety
-            /// The CPU has AVX2.
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            pub(super) unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
-                baseline($($arg),*)
-            }
-        }
-    };
-}
+use crate::wide_kernel::wide;
 
 /// `sum_i f(a_i, b_i)` in eight interleaved partial sums, which the compiler keeps in one
 /// vector register (a single running sum is a chain of dependent adds): the partial sums added
@@ -74,89 +41,103 @@ fn add_and_sum(row: &mut [f32], bias: &[f32]) -> f32 {
     lanes.iter().sum::<f32>() + tail
 }
 
-with_avx2! {
-    /// `y = x + bias` per row of `y` (`[rows, bias.len()]`), then `max(y, 0)` when `relu`.
-    pub(crate) fn add_bias(y: &mut [f32], bias: &[f32], relu: bool) {
-        for row in y.chunks_exact_mut(bias.len()) {
-            if relu {
-                row.iter_mut().zip(bias).for_each(|(y, b)| *y = (*y + b).max(0.0));
-            } else {
-                row.iter_mut().zip(bias).for_each(|(y, b)| *y += b);
-            }
+/// `y = x + bias` per row of `y` (`[rows, bias.len()]`), then `max(y, 0)` when `relu`.
+pub(crate) fn add_bias(y: &mut [f32], bias: &[f32], relu: bool) {
+    wide(|| add_bias_kernel(y, bias, relu))
+}
+
+#[inline(always)]
+fn add_bias_kernel(y: &mut [f32], bias: &[f32], relu: bool) {
+    for row in y.chunks_exact_mut(bias.len()) {
+        if relu {
+            row.iter_mut().zip(bias).for_each(|(y, b)| *y = (*y + b).max(0.0));
+        } else {
+            row.iter_mut().zip(bias).for_each(|(y, b)| *y += b);
         }
     }
 }
 
-with_avx2! {
-    /// Per row of `z` (`[rows, gamma.len()]`): adds `bias`, normalises
-    /// (`xhat = (z - mean) / sqrt(var + epsilon)`) and writes `max(gamma xhat + beta, 0)` in
-    /// place; appends `xhat` to `normalised` and `1 / std` to `inv_std`.
-    pub(crate) fn bias_norm_relu(z: &mut [f32], bias: &[f32], gamma: &[f32], beta: &[f32], epsilon: f32, normalised: &mut Vec<f32>, inv_std: &mut Vec<f32>) {
-        let width = gamma.len();
-        for row in z.chunks_exact_mut(width) {
-            let mean = add_and_sum(row, bias) / width as f32;
-            let var = lane_sum(row, row, |x, _| (x - mean) * (x - mean)) / width as f32;
-            let inv = 1.0 / (var + epsilon).sqrt();
-            let start = normalised.len();
-            normalised.resize(start + width, 0.0);
-            for (((y, h), g), b) in row.iter_mut().zip(&mut normalised[start..]).zip(gamma).zip(beta) {
-                *h = (*y - mean) * inv;
-                *y = (*h * g + b).max(0.0);
-            }
-            inv_std.push(inv);
+/// Per row of `z` (`[rows, gamma.len()]`): adds `bias`, normalises
+/// (`xhat = (z - mean) / sqrt(var + epsilon)`) and writes `max(gamma xhat + beta, 0)` in place;
+/// appends `xhat` to `normalised` and `1 / std` to `inv_std`.
+pub(crate) fn bias_norm_relu(z: &mut [f32], bias: &[f32], gamma: &[f32], beta: &[f32], epsilon: f32, normalised: &mut Vec<f32>, inv_std: &mut Vec<f32>) {
+    wide(|| bias_norm_relu_kernel(z, bias, gamma, beta, epsilon, normalised, inv_std))
+}
+
+#[inline(always)]
+fn bias_norm_relu_kernel(z: &mut [f32], bias: &[f32], gamma: &[f32], beta: &[f32], epsilon: f32, normalised: &mut Vec<f32>, inv_std: &mut Vec<f32>) {
+    let width = gamma.len();
+    for row in z.chunks_exact_mut(width) {
+        let mean = add_and_sum(row, bias) / width as f32;
+        let var = lane_sum(row, row, |x, _| (x - mean) * (x - mean)) / width as f32;
+        let inv = 1.0 / (var + epsilon).sqrt();
+        let start = normalised.len();
+        normalised.resize(start + width, 0.0);
+        for (((y, h), g), b) in row.iter_mut().zip(&mut normalised[start..]).zip(gamma).zip(beta) {
+            *h = (*y - mean) * inv;
+            *y = (*h * g + b).max(0.0);
         }
+        inv_std.push(inv);
     }
 }
 
-with_avx2! {
-    /// The LayerNorm's VJP in place, per row of `g` (`[rows, gamma.len()]`):
-    /// `inv_std (gh - mean(gh) - xhat mean(gh xhat))` with `gh = g gamma`. With `parameter_grads`,
-    /// first adds each row's `g xhat` and `g` to the gradients of `gamma` and `beta`.
-    pub(crate) fn norm_backward(g: &mut [f32], normalised: &[f32], inv_std: &[f32], gamma: &[f32], parameter_grads: Option<(&mut [f32], &mut [f32])>) {
-        let width = gamma.len();
-        let mut parameter_grads = parameter_grads;
-        for ((row, xhat), inv) in g.chunks_exact_mut(width).zip(normalised.chunks_exact(width)).zip(inv_std) {
-            match &mut parameter_grads {
-                Some((grad_gamma, grad_beta)) => {
-                    for ((((v, x), gm), gg), gb) in row.iter_mut().zip(xhat).zip(gamma).zip(grad_gamma.iter_mut()).zip(grad_beta.iter_mut()) {
-                        *gg += *v * x;
-                        *gb += *v;
-                        *v *= gm;
-                    }
+/// The LayerNorm's VJP in place, per row of `g` (`[rows, gamma.len()]`):
+/// `inv_std (gh - mean(gh) - xhat mean(gh xhat))` with `gh = g gamma`. With `parameter_grads`,
+/// first adds each row's `g xhat` and `g` to the gradients of `gamma` and `beta`.
+pub(crate) fn norm_backward(g: &mut [f32], normalised: &[f32], inv_std: &[f32], gamma: &[f32], parameter_grads: Option<(&mut [f32], &mut [f32])>) {
+    wide(|| norm_backward_kernel(g, normalised, inv_std, gamma, parameter_grads))
+}
+
+#[inline(always)]
+fn norm_backward_kernel(g: &mut [f32], normalised: &[f32], inv_std: &[f32], gamma: &[f32], mut parameter_grads: Option<(&mut [f32], &mut [f32])>) {
+    let width = gamma.len();
+    for ((row, xhat), inv) in g.chunks_exact_mut(width).zip(normalised.chunks_exact(width)).zip(inv_std) {
+        match &mut parameter_grads {
+            Some((grad_gamma, grad_beta)) => {
+                for ((((v, x), gm), gg), gb) in row.iter_mut().zip(xhat).zip(gamma).zip(grad_gamma.iter_mut()).zip(grad_beta.iter_mut()) {
+                    *gg += *v * x;
+                    *gb += *v;
+                    *v *= gm;
                 }
-                None => row.iter_mut().zip(gamma).for_each(|(v, gm)| *v *= gm),
             }
-            let mean_gh = lane_sum(row, row, |v, _| v) / width as f32;
-            let mean_ghx = lane_sum(row, xhat, |v, x| v * x) / width as f32;
-            for (v, x) in row.iter_mut().zip(xhat) {
-                *v = inv * (*v - mean_gh - x * mean_ghx);
-            }
+            None => row.iter_mut().zip(gamma).for_each(|(v, gm)| *v *= gm),
+        }
+        let mean_gh = lane_sum(row, row, |v, _| v) / width as f32;
+        let mean_ghx = lane_sum(row, xhat, |v, x| v * x) / width as f32;
+        for (v, x) in row.iter_mut().zip(xhat) {
+            *v = inv * (*v - mean_gh - x * mean_ghx);
         }
     }
 }
 
-with_avx2! {
-    /// Zeroes `grad` where the ReLU's output `x` is not positive.
-    pub(crate) fn relu_backward(grad: &mut [f32], x: &[f32]) {
-        for (g, &x) in grad.iter_mut().zip(x) {
-            // A select, not a branch, so that it vectorises.
-            *g = if x <= 0.0 { 0.0 } else { *g };
-        }
+/// Zeroes `grad` where the ReLU's output `x` is not positive.
+pub(crate) fn relu_backward(grad: &mut [f32], x: &[f32]) {
+    wide(|| relu_backward_kernel(grad, x))
+}
+
+#[inline(always)]
+fn relu_backward_kernel(grad: &mut [f32], x: &[f32]) {
+    for (g, &x) in grad.iter_mut().zip(x) {
+        // A select, not a branch, so that it vectorises.
+        *g = if x <= 0.0 { 0.0 } else { *g };
     }
 }
 
-with_avx2! {
-    /// The rows of `g` (`[rows, width]`) summed first to last.
-    pub(crate) fn sum_rows(g: &[f32], width: usize) -> Vec<f32> {
-        let mut sum = vec![0.0f32; width];
-        for row in g.chunks_exact(width) {
-            sum.iter_mut().zip(row).for_each(|(acc, v)| *acc += v);
-        }
-        sum
-    }
+/// The rows of `g` (`[rows, width]`) summed first to last.
+pub(crate) fn sum_rows(g: &[f32], width: usize) -> Vec<f32> {
+    wide(|| sum_rows_kernel(g, width))
 }
 
-#[cfg(all(test, target_arch = "x86_64"))]
+#[inline(always)]
+fn sum_rows_kernel(g: &[f32], width: usize) -> Vec<f32> {
+    let mut sum = vec![0.0f32; width];
+    for row in g.chunks_exact(width) {
+        sum.iter_mut().zip(row).for_each(|(acc, v)| *acc += v);
+    }
+    sum
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
@@ -166,15 +147,12 @@ mod tests {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
-    /// Each pass's AVX2 copy gives its baseline copy's numbers bit for bit, on rows 37 wide
-    /// (four full lanes of eight and a tail) with negative entries for the ReLUs. (What the
-    /// passes compute is tested through `HostMlp` against burn's autodiff.)
+    /// Each pass gives its kernel's numbers called directly (the baseline build) bit for bit,
+    /// on rows 37 wide (four full lanes of eight and a tail) with negative entries for the
+    /// ReLUs; on a CPU with AVX2 the pass runs the AVX2 copy, so this compares the two. (What
+    /// the passes compute is tested through `HostMlp` against burn's autodiff.)
     #[test]
-    fn the_avx2_copies_equal_the_baseline_bit_for_bit() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this CPU: nothing to compare");
-            return;
-        }
+    fn each_pass_equals_its_baseline_kernel_bit_for_bit() {
         let (rows, width) = (5, 37);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let mut random = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 4.0 - 2.0).collect() };
@@ -182,33 +160,30 @@ mod tests {
 
         for relu in [false, true] {
             let (mut a, mut b) = (z.clone(), z.clone());
-            add_bias::baseline(&mut a, &bias, relu);
-            // SAFETY: the CPU has AVX2 (checked above).
-            unsafe { add_bias::avx2(&mut b, &bias, relu) };
+            add_bias_kernel(&mut a, &bias, relu);
+            add_bias(&mut b, &bias, relu);
             assert_eq!(bits(&a), bits(&b), "add_bias (relu {relu})");
         }
 
-        let run_norm = |avx2: bool| {
+        let run_norm = |pass: bool| {
             let (mut y, mut normalised, mut inv_std) = (z.clone(), Vec::new(), Vec::new());
-            match avx2 {
-                // SAFETY: as above.
-                true => unsafe { bias_norm_relu::avx2(&mut y, &bias, &gamma, &beta, 1e-5, &mut normalised, &mut inv_std) },
-                false => bias_norm_relu::baseline(&mut y, &bias, &gamma, &beta, 1e-5, &mut normalised, &mut inv_std),
+            match pass {
+                true => bias_norm_relu(&mut y, &bias, &gamma, &beta, 1e-5, &mut normalised, &mut inv_std),
+                false => bias_norm_relu_kernel(&mut y, &bias, &gamma, &beta, 1e-5, &mut normalised, &mut inv_std),
             }
             (y, normalised, inv_std)
         };
-        let ((y, normalised, inv_std), avx2) = (run_norm(false), run_norm(true));
-        assert_eq!((bits(&y), bits(&normalised), bits(&inv_std)), (bits(&avx2.0), bits(&avx2.1), bits(&avx2.2)), "bias_norm_relu");
+        let ((y, normalised, inv_std), pass) = (run_norm(false), run_norm(true));
+        assert_eq!((bits(&y), bits(&normalised), bits(&inv_std)), (bits(&pass.0), bits(&pass.1), bits(&pass.2)), "bias_norm_relu");
         assert!(y.iter().any(|v| *v == 0.0) && y.iter().any(|v| *v > 0.0), "the ReLU clipped some entries and kept others");
 
         for with_grads in [false, true] {
-            let run_backward = |avx2: bool| {
+            let run_backward = |pass: bool| {
                 let (mut grad, mut grad_gamma, mut grad_beta) = (g.clone(), vec![0.0f32; width], vec![0.0f32; width]);
                 let parameter_grads = with_grads.then_some((&mut grad_gamma[..], &mut grad_beta[..]));
-                match avx2 {
-                    // SAFETY: as above.
-                    true => unsafe { norm_backward::avx2(&mut grad, &normalised, &inv_std, &gamma, parameter_grads) },
-                    false => norm_backward::baseline(&mut grad, &normalised, &inv_std, &gamma, parameter_grads),
+                match pass {
+                    true => norm_backward(&mut grad, &normalised, &inv_std, &gamma, parameter_grads),
+                    false => norm_backward_kernel(&mut grad, &normalised, &inv_std, &gamma, parameter_grads),
                 }
                 [bits(&grad), bits(&grad_gamma), bits(&grad_beta)]
             };
@@ -216,11 +191,9 @@ mod tests {
         }
 
         let (mut a, mut b) = (g.clone(), g.clone());
-        relu_backward::baseline(&mut a, &y);
-        // SAFETY: as above.
-        unsafe { relu_backward::avx2(&mut b, &y) };
+        relu_backward_kernel(&mut a, &y);
+        relu_backward(&mut b, &y);
         assert_eq!(bits(&a), bits(&b), "relu_backward");
-        // SAFETY: as above.
-        assert_eq!(bits(&sum_rows::baseline(&g, width)), bits(&unsafe { sum_rows::avx2(&g, width) }), "sum_rows");
+        assert_eq!(bits(&sum_rows_kernel(&g, width)), bits(&sum_rows(&g, width)), "sum_rows");
     }
 }
