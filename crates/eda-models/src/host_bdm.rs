@@ -18,6 +18,7 @@ use crate::inputs::InputBranches;
 use crate::trunk::Trunk;
 use crate::host_mlp::{host_values, product, product_into, HostLayer};
 use crate::noising::NoisedBatch;
+use crate::row_passes::column_sums;
 use crate::wide_kernel::wide;
 
 /// Rows per rayon task in the element-wise passes (256-row batches split into 16 tasks).
@@ -229,17 +230,6 @@ fn matmul_into(dst: &mut [f32], accumulate: bool, m: usize, n: usize, k: usize, 
 /// Runs `f(row, out_row)` over the `width`-wide rows of `out`, spread over the rayon pool.
 pub(crate) fn each_row(out: &mut [f32], width: usize, f: impl Fn(usize, &mut [f32]) + Sync + Send) {
     out.par_chunks_mut(width).with_min_len(ROWS_PER_TASK).enumerate().for_each(|(b, row)| wide(|| f(b, row)));
-}
-
-/// The sum of the rows of `x` (`width` wide).
-pub(crate) fn column_sums(x: &[f32], width: usize) -> Vec<f32> {
-    let mut sums = vec![0.0f32; width];
-    for row in x.chunks_exact(width) {
-        for (acc, v) in sums.iter_mut().zip(row) {
-            *acc += v;
-        }
-    }
-    sums
 }
 
 /// The sum over rows of `x * y`, element by element.

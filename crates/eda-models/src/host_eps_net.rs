@@ -11,7 +11,8 @@ use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 
 use crate::eps_net::EpsNet;
-use crate::host_bdm::{column_sums, each_row, matmul, register, silu_first, HostBdm, HostForward};
+use crate::host_bdm::{each_row, matmul, register, silu_first, HostBdm, HostForward};
+use crate::row_passes::column_sums;
 use crate::host_mlp::{host_values, HostLayer};
 use crate::noising::NoisedBatch;
 

@@ -216,7 +216,7 @@ impl HostMlp {
             // dW = x^T g, with x^T read through x's strides as burn's transpose view does.
             let grad_weight = product(d_in, d_out, rows, x, 1, d_in as isize, &g, d_out as isize, 1);
             // db = the rows of g summed first to last.
-            let grad_bias = row_passes::sum_rows(&g, d_out);
+            let grad_bias = row_passes::column_sums(&g, d_out);
             grads.register(layer.ids.0, Tensor::<2>::from_data(TensorData::new(grad_weight, [d_in, d_out]), device));
             grads.register(layer.ids.1, Tensor::<1>::from_data(TensorData::new(grad_bias, [d_out]), device));
             if i > 0 {

@@ -1,5 +1,6 @@
 //! The element-wise passes of [`HostMlp`](crate::HostMlp) between its products: bias, LayerNorm
-//! and ReLU forward, their backward passes, and the bias gradient (issue 26). Each pass is a
+//! and ReLU forward, their backward passes, and the bias gradient (issue 26), shared with the
+//! host BDM where its passes are the same (the bias gradient). Each pass is a
 //! kernel run through [`wide`] (its AVX2 copy where the CPU has it), fused where two loops
 //! walked the same row: the bias with the LayerNorm's mean, the ReLU with its output, the
 //! LayerNorm's parameter gradients with its VJP.
@@ -123,18 +124,18 @@ fn relu_backward_kernel(grad: &mut [f32], x: &[f32]) {
     }
 }
 
-/// The rows of `g` (`[rows, width]`) summed first to last.
-pub(crate) fn sum_rows(g: &[f32], width: usize) -> Vec<f32> {
-    wide(|| sum_rows_kernel(g, width))
+/// The sum of the rows of `x` (`width` wide), first to last: a bias's gradient.
+pub(crate) fn column_sums(x: &[f32], width: usize) -> Vec<f32> {
+    wide(|| column_sums_kernel(x, width))
 }
 
 #[inline(always)]
-fn sum_rows_kernel(g: &[f32], width: usize) -> Vec<f32> {
-    let mut sum = vec![0.0f32; width];
-    for row in g.chunks_exact(width) {
-        sum.iter_mut().zip(row).for_each(|(acc, v)| *acc += v);
+fn column_sums_kernel(x: &[f32], width: usize) -> Vec<f32> {
+    let mut sums = vec![0.0f32; width];
+    for row in x.chunks_exact(width) {
+        sums.iter_mut().zip(row).for_each(|(acc, v)| *acc += v);
     }
-    sum
+    sums
 }
 
 #[cfg(test)]
@@ -194,6 +195,6 @@ mod tests {
         relu_backward_kernel(&mut a, &y);
         relu_backward(&mut b, &y);
         assert_eq!(bits(&a), bits(&b), "relu_backward");
-        assert_eq!(bits(&sum_rows_kernel(&g, width)), bits(&sum_rows(&g, width)), "sum_rows");
+        assert_eq!(bits(&column_sums_kernel(&g, width)), bits(&column_sums(&g, width)), "column_sums");
     }
 }
